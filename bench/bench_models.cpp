@@ -3,7 +3,7 @@
 // the paper's Table 1 are measured by `fss bench` itself (docs/benchmarks.md).
 #include <benchmark/benchmark.h>
 
-#include "fss/bench.h"
+#include "fss/tools/bench.h"
 #include "fss/mesh.h"
 
 namespace {

@@ -22,7 +22,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "fss/ar.h"
+#include "fss/ar/ar.h"
 #include "fss/error.h"
 #include "fss/renderer.h"
 #include "fss/scene.h"

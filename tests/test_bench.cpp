@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "fss/bench.h"
+#include "fss/tools/bench.h"
 #include "fss/mesh.h"
 #include "test_util.h"
 

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "fss/depth_receiver.h"
+#include "fss/prepare.h"
 #include "fss/error.h"
 #include "fss/scene.h"
 
@@ -148,17 +149,17 @@ TEST(DepthReceiver, LandsInTheWorldThroughTheCameraAndLinesUpWithPixels) {
   s.receiver.depth_kind = fss::Receiver::DepthKind::Depth16;
   s.receiver.depth_scale = 0.001f;
   s.receiver.stride = 1;
-  fss::resolve_depth_receiver(s);
-  ASSERT_TRUE(s.receiver.mesh.has_value());
+  const fss::Mesh mesh = fss::prepare_scene(s).receiver;
+  ASSERT_FALSE(mesh.positions.empty());
   // x_cam = R X + t with R = diag(1, -1, -1): a point at camera depth 2 is at world z = -1.5
   // ... X = R^T (x_cam - t): z_world = -(2 - 0.5).
-  for (const auto& p : s.receiver.mesh->positions) ASSERT_NEAR(p.z, -1.5f, 1e-4f);
+  for (const auto& p : mesh.positions) ASSERT_NEAR(p.z, -1.5f, 1e-4f);
   // Depth pixel (0, 0) is render pixel (0.5, 0.5): the scaled intrinsics put it back there.
-  const glm::vec3 p = s.receiver.mesh->positions[0];
+  const glm::vec3 p = mesh.positions[0];
   const glm::vec3 cam(p.x, -p.y, -p.z + 0.5f);  // back into the camera frame
   EXPECT_NEAR(kK.x * cam.x / cam.z + kK.z, 0.5f, 1e-3f);
   EXPECT_NEAR(kK.y * cam.y / cam.z + kK.w, 0.5f, 1e-3f);
-  for (const auto& n : s.receiver.mesh->normals) ASSERT_GT(n.z, 0.999f);  // towards the camera
+  for (const auto& n : mesh.normals) ASSERT_GT(n.z, 0.999f);  // towards the camera
 }
 
 TEST(DepthReceiver, BadInputIsAnInputErrorNamingTheFile) {
@@ -168,7 +169,7 @@ TEST(DepthReceiver, BadInputIsAnInputErrorNamingTheFile) {
     s.receiver = r;
     s.camera.intrinsics = kK;
     try {
-      fss::resolve_depth_receiver(s);
+      fss::prepare_scene(s);
       ADD_FAILURE() << "no error";
     } catch (const fss::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(r.depth.string()), std::string::npos) << e.what();
@@ -193,9 +194,9 @@ TEST(DepthReceiver, BadInputIsAnInputErrorNamingTheFile) {
     fss::Scene s;  // no focal length anywhere: the camera's fx is zero
     s.receiver = r;
     s.camera.intrinsics = glm::vec4(0.0f, 0.0f, 4.0f, 4.0f);
-    EXPECT_THROW(fss::resolve_depth_receiver(s), fss::InputError);
+    EXPECT_THROW(fss::prepare_scene(s), fss::InputError);
     try {
-      fss::resolve_depth_receiver(s);
+      fss::prepare_scene(s);
     } catch (const fss::InputError& e) {
       EXPECT_NE(std::string(e.what()).find("disp.png"), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("focal"), std::string::npos) << e.what();

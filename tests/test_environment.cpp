@@ -14,7 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <unistd.h>
 
-#include "fss/environment.h"
+#include "fss/ar/environment.h"
 #include "fss/error.h"
 #include "fss/scene.h"
 
@@ -187,7 +187,7 @@ TEST(LightEstimate, TomlIsASceneFragmentWithPixels) {
   const fss::Scene s = fss::parse_scene(text, "lights.toml", {});
   ASSERT_EQ(s.lights.size(), 1u);
   EXPECT_EQ(s.lights[0].type, fss::Light::Type::Directional);
-  EXPECT_EQ(s.lights[0].samples, 9);
+  EXPECT_EQ(s.lights[0].parts, 9);
   ASSERT_TRUE(s.lights[0].pixel.has_value());
   EXPECT_NEAR(s.lights[0].pixel->x, est.lights[0].pixel.x, 0.01f);
   EXPECT_LT(angle_deg(-s.lights[0].normal, sun), 1.0f);
@@ -240,14 +240,20 @@ background = true
 )", "scene.toml", dir.path());
   EXPECT_TRUE(s.lights.empty());
   EXPECT_EQ(s.environment.count, 2);
-  fss::resolve_environment(s);
-  ASSERT_EQ(s.lights.size(), 1u);  // one sun in the sky
-  EXPECT_EQ(s.lights[0].samples, 4);
-  EXPECT_LT(angle_deg(-s.lights[0].normal, from_angles(40.0f, 35.0f)), 1.5f);
-  EXPECT_LT(s.render.ambient, 0.5f);
-  EXPECT_EQ(s.background.pixels.size(), 64u * 48u * 3u);
-  fss::resolve_environment(s);  // once only
-  EXPECT_EQ(s.lights.size(), 1u);
+  const fss::PreparedScene p = fss::prepare_scene_with_environment(s);
+  ASSERT_EQ(p.scene.lights.size(), 1u);  // one sun in the sky
+  EXPECT_EQ(p.scene.lights[0].parts, 4);
+  EXPECT_LT(angle_deg(-p.scene.lights[0].normal, from_angles(40.0f, 35.0f)), 1.5f);
+  EXPECT_LT(p.scene.render.ambient, 0.5f);
+  EXPECT_EQ(p.background.pixels.size(), 64u * 48u * 3u);
+  EXPECT_TRUE(s.lights.empty());  // the configuration itself is left as the file says
+  // The core alone cannot read a panorama: it says which key needs the AR layer.
+  try {
+    fss::prepare_scene(s);
+    ADD_FAILURE() << "no error without the AR layer's environment step";
+  } catch (const fss::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("environment.image"), std::string::npos) << e.what();
+  }
 }
 
 TEST(EnvironmentScene, BadTablesNameFileLineAndKey) {

@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "fit/fis_fit.h"
-#include "fss/eval.h"
-#include "fss/reference.h"
+#include "fss/tools/fit.h"
+#include "fss/tools/eval.h"
+#include "fss/tools/reference.h"
 #include "test_util.h"
 
 namespace fss {

@@ -15,7 +15,7 @@
 
 #include "fss/error.h"
 #include "fss/fuzzy.h"
-#include "fss/plot.h"
+#include "fss/tools/plot.h"
 #include "fss/scene.h"
 
 namespace {

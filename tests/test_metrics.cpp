@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "fss/eval.h"
+#include "fss/tools/eval.h"
 
 namespace fss {
 namespace {
@@ -44,9 +44,9 @@ TEST(Metrics, MaskAndPenumbraSelectPixels) {
 TEST(Metrics, TechniqueSpecs) {
   TechniqueSpec t = parse_technique_spec("fuzzy:16@fis/fitted.fll");
   EXPECT_EQ(t.name, "fuzzy");
-  EXPECT_EQ(t.samples, 16);
+  EXPECT_EQ(t.parts, 16);
   EXPECT_EQ(t.fis, "fis/fitted.fll");
-  EXPECT_EQ(parse_technique_spec("pcss").samples, 0);
+  EXPECT_EQ(parse_technique_spec("pcss").parts, 0);
   EXPECT_ANY_THROW(parse_technique_spec("sampled:0"));
   EXPECT_ANY_THROW(parse_technique_spec("nope"));
   EXPECT_ANY_THROW(parse_technique_spec("reference"));

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "fss/error.h"
-#include "fss/reference.h"
+#include "fss/tools/reference.h"
 #include "fss/technique.h"
 #include "techniques/technique.h"
 #include "test_util.h"

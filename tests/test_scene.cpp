@@ -151,8 +151,8 @@ type = "directional"
   EXPECT_NEAR(s.render.bias_constant, 3.0f, kTol);  // an integer is accepted for a float
   EXPECT_NEAR(s.render.normal_offset, 0.5f, kTol);
   EXPECT_EQ(s.render.shadow_filter, "nearest");
-  ASSERT_TRUE(s.render.samples.has_value());
-  EXPECT_EQ(*s.render.samples, 9);
+  ASSERT_TRUE(s.render.parts.has_value());
+  EXPECT_EQ(*s.render.parts, 9);
 
   EXPECT_EQ(s.camera.projection, fss::Camera::Projection::Orthographic);
   expect_vec_near(s.camera.position, {1, 2, 3}, kTol);
@@ -204,7 +204,7 @@ type = "directional"
   expect_vec_near(l.size, {0.2f, 0.4f}, kTol);
   EXPECT_NEAR(l.radius, 0.6f, kTol);
   EXPECT_NEAR(l.angular_diameter_deg, 1.0f, kTol);
-  EXPECT_EQ(l.samples, 25);
+  EXPECT_EQ(l.parts, 25);
   EXPECT_EQ(l.pattern, fss::Light::Pattern::Jittered);
   EXPECT_EQ(l.seed, 7u);
   expect_vec_near(l.color, {1, 0.9f, 0.8f}, kTol);
@@ -231,7 +231,7 @@ TEST(SceneParse, AbsentKeysTakeTheDefaultsOfSceneH) {
   EXPECT_EQ(s.render.bias_constant, r.bias_constant);
   EXPECT_EQ(s.render.normal_offset, r.normal_offset);
   EXPECT_EQ(s.render.shadow_filter, r.shadow_filter);
-  EXPECT_FALSE(s.render.samples.has_value());
+  EXPECT_FALSE(s.render.parts.has_value());
 
   const fss::Camera c;
   EXPECT_EQ(s.camera.projection, c.projection);
@@ -280,7 +280,7 @@ TEST(SceneParse, AbsentKeysTakeTheDefaultsOfSceneH) {
   EXPECT_EQ(sl.radius, l.radius);
   EXPECT_EQ(sl.angular_diameter_deg, l.angular_diameter_deg);
   EXPECT_TRUE(sl.positions.empty());
-  EXPECT_EQ(sl.samples, l.samples);
+  EXPECT_EQ(sl.parts, l.parts);
   EXPECT_EQ(sl.pattern, l.pattern);
   EXPECT_EQ(sl.seed, l.seed);
   EXPECT_EQ(sl.color, l.color);

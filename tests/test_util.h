@@ -69,7 +69,7 @@ inline Scene sphere_over_plane(int size, float height, float radius, float light
   l.center = {0.0f, 2.0f, 0.0f};
   l.normal = {0.0f, -1.0f, 0.0f};
   l.size = {light_size, light_size};
-  l.samples = samples;
+  l.parts = samples;
   s.lights.push_back(l);
   return s;
 }

@@ -45,7 +45,4 @@ Mesh depth_mesh(const DepthImage& depth, const glm::vec4& intrinsics, int stride
 // camera without intrinsics uses those of its fov_y).
 Mesh depth_receiver_mesh(const Receiver& receiver, const Camera& camera, int width, int height);
 
-// Fills scene.receiver.mesh from its depth image when it has one and no mesh yet.
-void resolve_depth_receiver(Scene& scene);
-
 }  // namespace fss

@@ -1,25 +1,39 @@
 #pragma once
-// Writing images and the render's outputs (AOVs). Every write is atomic (fss/io.h).
+// Images in and out of the core: photographs, depth/disparity images and the 8-bit PNG of a
+// composite (stb_image, stb_image_write, stb_image_resize). 16-bit and EXR outputs, and the
+// choice of format from a file name, are the outputs layer's (fss/outputs/outputs.h).
 #include <cstdint>
 #include <filesystem>
-#include <string>
 #include <vector>
-
-#include "fss/renderer.h"
 
 namespace fss {
 
-// PNG from 8-bit or 16-bit samples, `channels` 1 or 3 (RGB order), top row first.
-void write_png(const std::filesystem::path& path, int width, int height, int channels,
-               const std::uint8_t* data8);
-void write_png16(const std::filesystem::path& path, int width, int height,
-                 const std::uint16_t* grey);
+// 8-bit samples, `channels` per pixel interleaved (RGB order), top row first.
+struct Image {
+  int width = 0, height = 0, channels = 0;
+  std::vector<std::uint8_t> pixels;
+};
 
-// The AOV names --aov accepts: shadow, visibility, distance (16-bit grey, value * 65535),
-// region (8-bit: 0 lit, 128 penumbra, 255 umbra), mask (8-bit: 255 receiver or object).
-const std::vector<std::string>& aov_names();
-// Throws InputError for an unknown name.
-void write_aov(const Frame& frame, const std::string& name, const std::filesystem::path& path);
-void write_composite(const Frame& frame, const std::filesystem::path& path);
+// A JPEG or PNG photograph as RGB8 (sRGB as stored). Throws InputError naming the file when it
+// cannot be read.
+Image read_rgb_image(const std::filesystem::path& file);
+
+// A single-channel 8- or 16-bit image (a depth or disparity map) as the stored integers.
+struct GreyImage {
+  int width = 0, height = 0;
+  int bits = 8;                  // 8 or 16
+  std::vector<float> values;     // the stored integers, top row first
+};
+// Throws InputError naming the file when it is missing, unreadable, or not one channel.
+GreyImage read_grey_image(const std::filesystem::path& file);
+// Width and height from the file's header alone; throws InputError as read_grey_image does.
+void image_size(const std::filesystem::path& file, int& width, int& height);
+
+// Resamples RGB8 sRGB pixels to width x height (filtered in linear light).
+Image resize_rgb(const Image& image, int width, int height);
+
+// An 8-bit PNG, `channels` 1 or 3 (RGB), top row first; written atomically (fss/io.h).
+void write_png(const std::filesystem::path& path, int width, int height, int channels,
+               const std::uint8_t* data);
 
 }  // namespace fss

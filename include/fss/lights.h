@@ -28,8 +28,8 @@ struct LightPart {
 std::vector<LightPart> split_light(const Light& light, int n);
 
 // All parts of all lights, weights normalised so they add up to 1 (each light weighted by
-// its intensity). `samples_override` replaces every light's `samples` when positive.
-std::vector<LightPart> split_lights(const std::vector<Light>& lights, int samples_override = 0);
+// its intensity). `parts_override` replaces every light's `parts` when positive.
+std::vector<LightPart> split_lights(const std::vector<Light>& lights, int parts_override = 0);
 
 // The part at the light's centre (the "hard" technique's single shadow map).
 LightPart light_centre_part(const Light& light);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "fss/prepare.h"
 #include "fss/scene.h"
 
 namespace fss {
@@ -48,8 +49,11 @@ struct RenderStats {
 
 class Renderer {
  public:
-  // Loads the scene's meshes, splits its lights, uploads everything and builds the technique.
+  // Splits the prepared scene's lights, uploads everything and builds the technique.
   // Throws InputError for bad scene content, RuntimeError for GL failures.
+  explicit Renderer(PreparedScene prepared);
+  // prepare_scene(scene), then the above. A scene with an [environment] needs the AR layer's
+  // preparation (fss::prepare_scene_with_environment) and is refused here as bad input.
   explicit Renderer(const Scene& scene);
   ~Renderer();
   Renderer(const Renderer&) = delete;

@@ -34,7 +34,7 @@ struct RenderOptions {
   // "bilinear": 2x2 hardware comparison filtering, m becomes fractional at texel edges;
   // "nearest": one comparison per part, m is an integer count.
   std::string shadow_filter = "bilinear";
-  std::optional<int> samples;      // overrides every area light's `samples` when set
+  std::optional<int> parts;        // overrides every area light's `parts` when set (alias `samples`)
   // Multisampling of the offscreen render (1, 2, 4 or 8 samples per pixel): anti-aliased object
   // and shadow-catcher edges, resolved in linear space. The AOVs are resolved too (averaged
   // over a pixel's samples at edges), so exact per-pixel tests and `fss eval` use 1.
@@ -68,23 +68,19 @@ struct Camera {
 struct Background {
   std::filesystem::path image;           // photograph (sRGB); empty = use color
   glm::vec3 color{0.5f, 0.5f, 0.5f};     // sRGB colour in [0, 1] when there is no image
-  // RGB8 sRGB pixels, top row first, used instead of image/color when not empty (filled from
-  // [environment] background = true by resolve_environment, fss/environment.h).
-  std::vector<std::uint8_t> pixels;
-  int pixels_width = 0, pixels_height = 0;
 };
 
 // [environment]: an equirectangular HDR panorama that lights the scene (fss/environment.h,
-// docs/lighting.md). Its lights are added to the [[light]] list when the renderer starts.
+// docs/lighting.md). Its lights are added to the [[light]] list by scene preparation
+// (fss/prepare.h) with the AR layer's fss::add_environment (fss/ar/environment.h).
 struct Environment {
   std::filesystem::path image;           // .exr or .hdr; empty = no environment
   int count = 1;                         // at most this many estimated lights, strongest first
-  int samples = 16;                      // parts n of each estimated light
+  int parts = 16;                        // parts n of each estimated light (alias `samples`)
   float exposure = 0.0f;                 // stops, for the background view
   float rotation_deg = 0.0f;             // turns the panorama about +y, degrees
   bool background = false;               // a perspective view of the panorama as background
   bool ambient = true;                   // [render] ambient from the estimate
-  bool resolved = false;                 // set once its lights were added
 };
 
 // [receiver]: the real surface that catches the shadows. It is never drawn itself: it only
@@ -115,7 +111,6 @@ struct Receiver {
   // Disparity: fill unknown pixels (0, stereo occlusions) along the row from the farther of the
   // two known neighbours, so that the background continues behind an object's edge.
   bool fill_holes = true;
-  std::optional<Mesh> mesh;              // world-space receiver mesh, filled at build time
 };
 
 // [[object]]
@@ -147,7 +142,8 @@ struct Light {
   float radius = 0.4f;                   // Disk: radius, world units
   float angular_diameter_deg = 0.53f;    // Directional: apparent diameter (the sun: 0.53)
   std::vector<glm::vec3> positions;      // Points: an explicit set of point lights
-  int samples = 16;                      // n, the number of parts (area and directional)
+  int parts = 16;                        // n, the number of parts (area and directional);
+                                         // the file may say `samples`, its older name
   enum class Pattern { Grid, Jittered };
   Pattern pattern = Pattern::Grid;
   unsigned seed = 1;                     // jitter seed (fixed: the same scene gives the same image)
@@ -225,9 +221,9 @@ struct SceneGeometry {
 };
 SceneGeometry build_geometry(const Scene& scene);
 
-// The receiver's surface in world space: its mesh from a depth image when it has one (see
-// resolve_depth_receiver), else the size.x by size.y rectangle around `point` whose axes are
-// those of fss::light_axes(normal), counter-clockwise seen from the normal's side.
+// The receiver plane's surface in world space: the size.x by size.y rectangle around `point`
+// whose axes are those of fss::light_axes(normal), counter-clockwise seen from the normal's
+// side. (A depth receiver's mesh comes from fss::depth_receiver_mesh; prepare_scene picks.)
 Mesh receiver_mesh(const Receiver& receiver);
 
 }  // namespace fss

@@ -20,10 +20,11 @@
 #include <spdlog/spdlog.h>
 
 #include "ar/video_io.h"
-#include "fss/ar.h"
+#include "fss/ar/environment.h"
+#include "fss/ar/ar.h"
 #include "fss/context.h"
 #include "fss/error.h"
-#include "fss/image.h"
+#include "fss/outputs/outputs.h"
 #include "fss/io.h"
 #include "fss/renderer.h"
 
@@ -135,7 +136,7 @@ ArResult run_image(const ArJob& job) {
   HeadlessContext context;
   spdlog::info("GL: {}", context.description());
   Scene scene = ar_scene(job.scene, k, bgr.cols, bgr.rows);
-  Renderer renderer(scene);
+  Renderer renderer(prepare_scene_with_environment(scene));
   renderer.set_camera(ar_camera(scene.camera, k, m.rvec, m.tvec));
   renderer.set_background(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows);
   Frame frame = renderer.render();
@@ -170,7 +171,7 @@ ArResult run_video(const ArJob& job) {
   HeadlessContext context;
   spdlog::info("GL: {}", context.description());
   Scene scene = ar_scene(job.scene, k, W, H);
-  Renderer renderer(scene);
+  Renderer renderer(prepare_scene_with_environment(scene));
 
   VideoEncoder encoder(job.output, fps, W, H);
   spdlog::info("{}: {}x{} at {:.3g} fps, {} frames; encoding with {}", name, W, H, fps, total,

@@ -6,7 +6,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
-#include "fss/ar.h"
+#include "fss/ar/ar.h"
 #include "fss/error.h"
 
 namespace fss {

@@ -13,7 +13,7 @@
 
 #include <glm/gtc/quaternion.hpp>
 
-#include "fss/ar.h"
+#include "fss/ar/ar.h"
 
 namespace fss {
 namespace {

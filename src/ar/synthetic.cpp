@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ar/video_io.h"
-#include "fss/ar.h"
+#include "fss/ar/ar.h"
 #include "fss/error.h"
 #include "fss/io.h"
 

@@ -11,7 +11,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "fss/ar.h"
+#include "fss/ar/ar.h"
 #include "fss/error.h"
 
 namespace fss {

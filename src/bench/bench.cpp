@@ -13,10 +13,11 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "fss/bench.h"
+#include "fss/ar/environment.h"
+#include "fss/tools/bench.h"
 #include "fss/context.h"
 #include "fss/error.h"
-#include "fss/image.h"
+#include "fss/outputs/outputs.h"
 #include "fss/renderer.h"
 #include "fss/scene.h"
 #include "fss/technique.h"
@@ -68,7 +69,7 @@ Scene bench_scene(const BenchOptions& o, const std::filesystem::path& mesh,
   light.center = {-1.6f, 3.0f, 1.2f};
   light.normal = glm::normalize(glm::vec3(0.0f, 0.5f, 0.0f) - light.center);
   light.size = {1.0f, 1.0f};
-  light.samples = o.parts;
+  light.parts = o.parts;
   s.lights.push_back(light);
   Object obj;
   obj.mesh = mesh;
@@ -203,7 +204,7 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
     for (const auto& tech : o.techniques) {
       report(fmt::format("{} {}", spec.name, tech));
       Scene scene = bench_scene(o, built.file, tech);
-      Renderer renderer(scene);
+      Renderer renderer(prepare_scene_with_environment(scene));
       std::vector<double> wall, shadow, main, gpu;
       // Pass times arrive through timer queries one frame late: the stats after draw k are
       // frame k-1's, so frame i's times are read after the next draw.

@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <meshoptimizer.h>
 
-#include "fss/bench.h"
+#include "fss/tools/bench.h"
 #include "fss/error.h"
 #include "fss/io.h"
 

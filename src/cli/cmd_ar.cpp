@@ -12,7 +12,7 @@
 
 #include "cli/commands.h"
 #include "cli/render_job.h"
-#include "fss/ar.h"
+#include "fss/ar/ar.h"
 #include "fss/error.h"
 
 namespace fss::cli {
@@ -78,7 +78,6 @@ void run(const ArArgs& a) {
     job.scene.lights.clear();
     job.scene.environment.image = existing(a.env, "--env");
     job.scene.environment.background = false;
-    job.scene.environment.resolved = false;
   }
   job.output = a.output;
   job.pose_out = a.pose_out;

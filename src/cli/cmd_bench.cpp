@@ -10,7 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/commands.h"
-#include "fss/bench.h"
+#include "fss/tools/bench.h"
 #include "fss/context.h"
 #include "fss/error.h"
 #include "fss/io.h"

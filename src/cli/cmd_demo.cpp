@@ -40,7 +40,7 @@ Scene demo_scene(const std::filesystem::path& data) {
   light.center = {-0.42f, 0.42f, -0.3f};
   light.normal = glm::normalize(glm::vec3(0.0f) - light.center);
   light.size = {0.12f, 0.12f};
-  light.samples = 32;
+  light.parts = 32;
   s.lights.push_back(light);
   const auto bunny = data / "meshes" / "bunny00.off";
   if (std::filesystem::exists(bunny)) {

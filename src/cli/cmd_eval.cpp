@@ -7,7 +7,7 @@
 #include "cli/commands.h"
 #include "fss/context.h"
 #include "fss/error.h"
-#include "fss/eval.h"
+#include "fss/tools/eval.h"
 
 namespace fss::cli {
 

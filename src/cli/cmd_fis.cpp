@@ -8,7 +8,7 @@
 #include "cli/render_job.h"
 #include "fss/error.h"
 #include "fss/fuzzy.h"
-#include "fss/plot.h"
+#include "fss/tools/plot.h"
 
 namespace fss::cli {
 

@@ -8,10 +8,11 @@
 
 #include "cli/commands.h"
 #include "cli/render_job.h"
-#include "fit/fis_fit.h"
+#include "fss/ar/environment.h"
+#include "fss/tools/fit.h"
 #include "fss/context.h"
 #include "fss/error.h"
-#include "fss/eval.h"
+#include "fss/tools/eval.h"
 #include "fss/io.h"
 
 namespace fss::cli {
@@ -32,12 +33,12 @@ FitScene prepare(const std::string& file, const FitJob& job, Frame* sampled64) {
   s.reference = cached_reference(scene, rs, job.cache);
   Scene g = scene;
   g.render.technique = "fuzzy";
-  g.render.samples = job.parts;
-  s.gpu = Renderer(g).render();
+  g.render.parts = job.parts;
+  s.gpu = Renderer(prepare_scene_with_environment(g)).render();
   if (sampled64) {
     g.render.technique = "sampled";
-    g.render.samples = 4 * job.parts;
-    *sampled64 = Renderer(g).render();
+    g.render.parts = 4 * job.parts;
+    *sampled64 = Renderer(prepare_scene_with_environment(g)).render();
   }
   return s;
 }

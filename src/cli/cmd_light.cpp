@@ -6,7 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/render_job.h"
-#include "fss/environment.h"
+#include "fss/ar/environment.h"
 #include "fss/error.h"
 #include "fss/io.h"
 
@@ -28,7 +28,7 @@ void add_light_commands(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--levels", args->options.levels, "median-cut rounds (2^levels regions)")
       ->capture_default_str();
-  cmd->add_option("--samples", args->options.samples, "parts n of each light written out")
+  cmd->add_option("--samples", args->options.parts, "parts n of each light written out")
       ->capture_default_str();
   cmd->add_option("--rotation", args->options.rotation_deg,
                   "turn the panorama about +y, degrees")->capture_default_str();
@@ -37,11 +37,11 @@ void add_light_commands(CLI::App& app) {
     if (o.count < 1) throw InputError(fmt::format("--count {}: expected a positive number", o.count));
     if (o.levels < 0 || o.levels > 16)
       throw InputError(fmt::format("--levels {}: expected 0 to 16", o.levels));
-    if (o.samples < 1)
-      throw InputError(fmt::format("--samples {}: expected a positive number", o.samples));
+    if (o.parts < 1)
+      throw InputError(fmt::format("--samples {}: expected a positive number", o.parts));
     if (!args->output.empty()) check_output_path(args->output, "--output");
     const LightEstimate est = estimate_lights(load_environment(args->env), o);
-    const std::string text = estimate_to_toml(est, args->env, o.samples);
+    const std::string text = estimate_to_toml(est, args->env, o.parts);
     if (args->output.empty())
       std::cout << text;
     else

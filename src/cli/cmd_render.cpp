@@ -1,4 +1,4 @@
-// fss render SCENE -o OUT.png [--aov NAME=FILE]... [--technique T] [--samples N] [--stats]
+// fss render SCENE -o OUT.png [--aov NAME=FILE]... [--technique T] [--parts N] [--stats]
 #include <fmt/format.h>
 
 #include "cli/commands.h"
@@ -17,17 +17,18 @@ void add_render_command(CLI::App& app) {
                   "NAME=FILE: also write an output variable (shadow, visibility, distance: "
                   "16-bit grey; region, mask: 8-bit)");
   cmd->add_option("--technique", job->technique, "override [render] technique");
-  auto* samples = cmd->add_option("--samples", job->samples, "override every light's number of parts n");
+  auto* parts = cmd->add_option("--parts,--samples", job->parts,
+                                "override every light's number of parts n (--samples: older name)");
   cmd->add_flag("--stats", job->print_stats, "print GPU pass times, triangles and shadow-map memory");
-  cmd->callback([job, aovs, samples] {
+  cmd->callback([job, aovs, parts] {
     for (const auto& a : *aovs) {
       auto eq = a.find('=');
       if (eq == std::string::npos || eq == 0 || eq + 1 == a.size())
         throw InputError(fmt::format("--aov {}: expected NAME=FILE", a));
       job->aovs.emplace_back(a.substr(0, eq), a.substr(eq + 1));
     }
-    if (samples->count() && job->samples <= 0)
-      throw InputError(fmt::format("--samples {}: expected a positive number of parts", job->samples));
+    if (parts->count() && job->parts <= 0)
+      throw InputError(fmt::format("--parts/--samples {}: expected a positive number of parts", job->parts));
     run_render_job(*job);
   });
 }

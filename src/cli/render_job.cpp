@@ -8,10 +8,11 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "fss/ar/environment.h"
 #include "fss/context.h"
 #include "fss/error.h"
-#include "fss/image.h"
-#include "fss/reference.h"
+#include "fss/outputs/outputs.h"
+#include "fss/tools/reference.h"
 #include "fss/renderer.h"
 #include "fss/technique.h"
 
@@ -43,7 +44,7 @@ void run_render_job(const RenderJob& job) {
 
   Scene scene = job.scene ? *job.scene : load_scene(job.scene_file);
   if (!job.technique.empty()) scene.render.technique = job.technique;
-  if (job.samples > 0) scene.render.samples = job.samples;
+  if (job.parts > 0) scene.render.parts = job.parts;
 
   if (scene.render.technique == "reference") {
     // The CPU ray tracer: no GL, same outputs.
@@ -63,7 +64,7 @@ void run_render_job(const RenderJob& job) {
 
   HeadlessContext context;
   spdlog::info("GL: {}", context.description());
-  Renderer renderer(scene);
+  Renderer renderer(prepare_scene_with_environment(scene));
   Frame frame = renderer.render();
 
   write_composite(frame, job.output);

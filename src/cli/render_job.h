@@ -16,7 +16,7 @@ struct RenderJob {
   std::string output;                 // composite PNG
   std::vector<std::pair<std::string, std::string>> aovs;  // name, file
   std::string technique;              // override, empty = the scene's
-  int samples = 0;                    // override when > 0
+  int parts = 0;                      // light parts n, override when > 0
   bool print_stats = false;
 };
 

@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "fss/environment.h"
+#include "fss/ar/environment.h"
 #include "fss/error.h"
 #include "fss/renderer.h"
 

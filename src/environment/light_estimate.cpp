@@ -9,7 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "environment/pixel_solid_angle.h"
-#include "fss/environment.h"
+#include "fss/ar/environment.h"
 #include "fss/error.h"
 #include "fss/io.h"
 
@@ -182,14 +182,14 @@ LightEstimate estimate_lights(const EnvironmentMap& env, const LightEstimateOpti
   return est;
 }
 
-std::vector<Light> lights_from_estimate(const LightEstimate& est, int samples) {
+std::vector<Light> lights_from_estimate(const LightEstimate& est, int parts) {
   std::vector<Light> out;
   for (const auto& e : est.lights) {
     Light l;
     l.type = Light::Type::Directional;
     l.normal = -e.direction;  // the way the light travels
     l.angular_diameter_deg = std::clamp(e.angular_diameter_deg, 0.0f, 179.0f);
-    l.samples = samples;
+    l.parts = parts;
     l.color = e.color;
     l.intensity = std::max(e.irradiance_share, 1e-6f);
     l.pixel = e.pixel;
@@ -202,10 +202,10 @@ std::vector<Light> lights_from_environment(const std::filesystem::path& file,
                                            const LightEstimateOptions& options, float* ambient) {
   const LightEstimate est = estimate_lights(load_environment(file), options);
   if (ambient) *ambient = est.ambient;
-  return lights_from_estimate(est, options.samples);
+  return lights_from_estimate(est, options.parts);
 }
 
-std::string estimate_to_toml(const LightEstimate& est, const std::string& source, int samples) {
+std::string estimate_to_toml(const LightEstimate& est, const std::string& source, int parts) {
   std::string s = fmt::format(
       "# Lights estimated by `fss light estimate` from {} ({}x{}), median cut into {} regions.\n"
       "# Strongest first. pixel = [column, row] of the light's energy centroid in the panorama\n"
@@ -231,36 +231,42 @@ std::string estimate_to_toml(const LightEstimate& est, const std::string& source
         "angular_diameter_deg = {:.4f}\n"
         "color = [{:.4f}, {:.4f}, {:.4f}]\n"
         "intensity = {:.6f}\n"
-        "samples = {}\n"
+        "parts = {}\n"
         "pixel = [{:.2f}, {:.2f}]\n",
         i, e.direction.x, e.direction.y, e.direction.z, az, el, 100.0f * e.share,
         100.0f * e.irradiance_share, e.regions, -e.direction.x, -e.direction.y, -e.direction.z,
         e.angular_diameter_deg, e.color.r, e.color.g, e.color.b,
-        std::max(e.irradiance_share, 1e-6f), samples, e.pixel.x, e.pixel.y);
+        std::max(e.irradiance_share, 1e-6f), parts, e.pixel.x, e.pixel.y);
   }
   return s;
 }
 
-void resolve_environment(Scene& scene) {
-  Environment& env = scene.environment;
-  if (env.image.empty() || env.resolved) return;
+void add_environment(PreparedScene& p) {
+  Scene& scene = p.scene;
+  const Environment& env = scene.environment;
+  if (env.image.empty()) return;
   const EnvironmentMap map = load_environment(env.image);
   LightEstimateOptions o;
   o.count = env.count;
-  o.samples = env.samples;
+  o.parts = env.parts;
   o.exposure = env.exposure;
   o.rotation_deg = env.rotation_deg;
   const LightEstimate est = estimate_lights(map, o);
-  for (auto& l : lights_from_estimate(est, env.samples)) scene.lights.push_back(l);
+  for (auto& l : lights_from_estimate(est, env.parts)) scene.lights.push_back(l);
   if (env.ambient) scene.render.ambient = est.ambient;
   if (env.background) {
-    scene.background.pixels = environment_view(map, scene.camera, scene.render.width,
-                                               scene.render.height, env.exposure,
-                                               env.rotation_deg);
-    scene.background.pixels_width = scene.render.width;
-    scene.background.pixels_height = scene.render.height;
+    p.background.width = scene.render.width;
+    p.background.height = scene.render.height;
+    p.background.channels = 3;
+    p.background.pixels = environment_view(map, scene.camera, scene.render.width,
+                                           scene.render.height, env.exposure, env.rotation_deg);
   }
-  env.resolved = true;
+}
+
+PreparedScene prepare_scene_with_environment(const Scene& scene) {
+  PrepareOptions o;
+  o.environment = add_environment;
+  return prepare_scene(scene, o);
 }
 
 }  // namespace fss

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "environment/pixel_solid_angle.h"
-#include "fss/environment.h"
+#include "fss/ar/environment.h"
 
 namespace fss {
 

@@ -1,6 +1,7 @@
 // `fss eval`: every technique against the ray-traced reference, side by side with its GPU
 // time (fss/eval.h, docs/evaluation.md).
-#include "fss/eval.h"
+#include "fss/ar/environment.h"
+#include "fss/tools/eval.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -16,11 +17,11 @@
 
 #include "fss/context.h"
 #include "fss/error.h"
-#include "fss/image.h"
+#include "fss/outputs/outputs.h"
 #include "fss/io.h"
-#include "fss/reference.h"
+#include "fss/tools/reference.h"
 #include "fss/technique.h"
-#include "reference/progress.h"
+#include "fss/outputs/progress.h"
 
 namespace fss {
 namespace fs = std::filesystem;
@@ -41,7 +42,7 @@ TechniqueSpec parse_technique_spec(const std::string& spec) {
     long v = std::strtol(n.c_str(), &end, 10);
     if (n.empty() || *end || v <= 0 || v > 4096)
       throw InputError(fmt::format("technique '{}': expected a positive number of parts after ':', got '{}'", spec, n));
-    t.samples = static_cast<int>(v);
+    t.parts = static_cast<int>(v);
   }
   t.name = rest;
   if (!is_technique(t.name) || t.name == "reference")
@@ -224,7 +225,7 @@ void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const 
                    const std::map<std::string, int>& ref_samples) {
   std::string csv = "scene,technique,samples,rmse,penumbra_rmse,max_error,ssim,gpu_ms\n";
   for (auto& r : rows)
-    csv += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f}\n", r.scene, r.technique, r.samples,
+    csv += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f}\n", r.scene, r.technique, r.parts,
                        r.metrics.rmse, r.metrics.penumbra_rmse, r.metrics.max_error, r.metrics.ssim,
                        r.gpu_ms);
   write_file_atomic(out / "results.csv", csv);
@@ -246,7 +247,7 @@ void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const 
             "|---|---:|---:|---:|---:|---:|---:|\n";
     }
     md += fmt::format("| {} | {} | {:.4f} | {:.4f} | {:.3f} | {:.4f} | {:.2f} |\n", r.technique,
-                      r.samples, r.metrics.rmse, r.metrics.penumbra_rmse, r.metrics.max_error,
+                      r.parts, r.metrics.rmse, r.metrics.penumbra_rmse, r.metrics.max_error,
                       r.metrics.ssim, r.gpu_ms);
   }
   write_file_atomic(out / "results.md", md);
@@ -283,9 +284,9 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
     for (auto& spec : specs) {
       Scene s = scene;
       s.render.technique = spec.name;
-      if (spec.samples > 0) s.render.samples = spec.samples;
+      if (spec.parts > 0) s.render.parts = spec.parts;
       if (!spec.fis.empty()) s.render.fis = spec.fis;
-      Renderer renderer(s);
+      Renderer renderer(prepare_scene_with_environment(s));
       Frame frame;
       for (int i = 0; i < opt.warmup; ++i) {
         renderer.invalidate_shadows();
@@ -301,7 +302,7 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
       EvalRow row;
       row.scene = name;
       row.technique = spec.label;
-      row.samples = renderer.stats().parts;
+      row.parts = renderer.stats().parts;
       row.metrics = compare_shadow(ref, frame);
       row.gpu_ms = median(ms);
       int hw, hh;

@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "fss/error.h"
-#include "fss/eval.h"
+#include "fss/tools/eval.h"
 
 namespace fss {
 

@@ -1,4 +1,4 @@
-#include "fit/fis_fit.h"
+#include "fss/tools/fit.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +11,8 @@
 #include <spdlog/spdlog.h>
 
 #include "fss/error.h"
-#include "fss/eval.h"
-#include "reference/progress.h"
+#include "fss/tools/eval.h"
+#include "fss/outputs/progress.h"
 
 namespace fss {
 

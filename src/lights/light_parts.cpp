@@ -141,12 +141,12 @@ std::vector<LightPart> split_light(const Light& light, int n) {
   return parts;
 }
 
-std::vector<LightPart> split_lights(const std::vector<Light>& lights, int samples_override) {
+std::vector<LightPart> split_lights(const std::vector<Light>& lights, int parts_override) {
   std::vector<LightPart> all;
   float total = 0.0f;
   for (auto& l : lights) total += l.intensity;
   for (std::size_t i = 0; i < lights.size(); ++i) {
-    int n = samples_override > 0 ? samples_override : lights[i].samples;
+    int n = parts_override > 0 ? parts_override : lights[i].parts;
     auto parts = split_light(lights[i], n);
     for (auto& p : parts) {
       p.weight *= total > 0.0f ? lights[i].intensity / total : 1.0f / lights.size();

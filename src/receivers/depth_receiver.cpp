@@ -5,43 +5,25 @@
 #include <cmath>
 
 #include <fmt/format.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "fss/error.h"
+#include "fss/image.h"
 #include "fss/renderer.h"
 
 namespace fss {
 
 DepthImage load_depth_image(const Receiver& r, float fx) {
   const std::string name = r.depth.string();
-  std::error_code ec;
-  if (r.depth.empty() || !std::filesystem::is_regular_file(r.depth, ec))
-    throw InputError(fmt::format("{}: depth image not found", name));
-  cv::Mat img;
-  try {
-    img = cv::imread(name, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(fmt::format("{}: cannot read depth image ({})", name, e.what()));
-  }
-  if (img.empty())
-    throw InputError(fmt::format("{}: cannot read depth image (expected an 8- or 16-bit PNG)", name));
-  if (img.channels() != 1 || (img.depth() != CV_8U && img.depth() != CV_16U))
-    throw InputError(fmt::format(
-        "{}: expected a single-channel 8- or 16-bit depth or disparity image, got {} channel(s) "
-        "of {}-bit samples", name, img.channels(), img.depth() <= CV_8S ? 8 : img.depth() <= CV_16S ? 16 : 32));
+  GreyImage img = read_grey_image(r.depth);
   if (!(r.depth_scale > 0.0f))
     throw InputError(fmt::format("{}: depth_scale must be positive, got {}", name, r.depth_scale));
-  cv::Mat v;
-  img.convertTo(v, CV_32F);
+  const int cols = img.width, rows = img.height;
   DepthImage out;
-  out.width = v.cols;
-  out.height = v.rows;
-  out.z.assign(static_cast<std::size_t>(v.cols) * v.rows, 0.0f);
+  out.width = cols;
+  out.height = rows;
+  out.z.assign(static_cast<std::size_t>(cols) * rows, 0.0f);
   if (r.depth_kind == Receiver::DepthKind::Depth16) {
-    for (int y = 0; y < v.rows; ++y)
-      for (int x = 0; x < v.cols; ++x)
-        out.z[static_cast<std::size_t>(y) * v.cols + x] = v.at<float>(y, x) * r.depth_scale;
+    for (std::size_t i = 0; i < out.z.size(); ++i) out.z[i] = img.values[i] * r.depth_scale;
     return out;
   }
   const float f = r.focal_length > 0.0f ? r.focal_length : fx;
@@ -50,24 +32,24 @@ DepthImage load_depth_image(const Receiver& r, float fx) {
                                  "camera's fx), got {}", name, f));
   if (!(r.baseline > 0.0f))
     throw InputError(fmt::format("{}: baseline must be positive, got {}", name, r.baseline));
-  for (int y = 0; y < v.rows; ++y) {
-    float* row = v.ptr<float>(y);
+  for (int y = 0; y < rows; ++y) {
+    float* row = img.values.data() + static_cast<std::size_t>(y) * cols;
     if (r.fill_holes) {
       // A run of unknowns takes the smaller (farther) of the disparities on its two sides.
-      for (int x = 0; x < v.cols;) {
+      for (int x = 0; x < cols;) {
         if (row[x] > 0.0f) { ++x; continue; }
         int e = x;
-        while (e < v.cols && !(row[e] > 0.0f)) ++e;
-        const float left = x > 0 ? row[x - 1] : 0.0f, right = e < v.cols ? row[e] : 0.0f;
+        while (e < cols && !(row[e] > 0.0f)) ++e;
+        const float left = x > 0 ? row[x - 1] : 0.0f, right = e < cols ? row[e] : 0.0f;
         float fill = left > 0.0f && right > 0.0f ? std::min(left, right) : std::max(left, right);
         for (int k = x; k < e; ++k) row[k] = fill;
         x = e;
       }
     }
-    for (int x = 0; x < v.cols; ++x) {
+    for (int x = 0; x < cols; ++x) {
       const float d = row[x] * r.depth_scale + r.disparity_offset;
       if (row[x] > 0.0f && d > 0.0f)
-        out.z[static_cast<std::size_t>(y) * v.cols + x] = f * r.baseline / d;
+        out.z[static_cast<std::size_t>(y) * cols + x] = f * r.baseline / d;
     }
   }
   return out;
@@ -126,22 +108,13 @@ Mesh depth_receiver_mesh(const Receiver& r, const Camera& camera, int width, int
     k = {fy, fy, 0.5f * width - 0.5f, 0.5f * height - 0.5f};
   }
   // fx for the disparity -> depth conversion, in depth-image pixels: read the size first.
-  cv::Size size;
-  {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(r.depth, ec))
-      throw InputError(fmt::format("{}: depth image not found", r.depth.string()));
-    cv::Mat probe = cv::imread(r.depth.string(), cv::IMREAD_UNCHANGED);
-    if (probe.empty())
-      throw InputError(fmt::format("{}: cannot read depth image (expected an 8- or 16-bit PNG)",
-                                   r.depth.string()));
-    size = probe.size();
-  }
+  int depth_w = 0, depth_h = 0;
+  image_size(r.depth, depth_w, depth_h);
   glm::vec4 kd;
   if (r.depth_intrinsics) {
     kd = *r.depth_intrinsics;
   } else {
-    const float sx = static_cast<float>(size.width) / width, sy = static_cast<float>(size.height) / height;
+    const float sx = static_cast<float>(depth_w) / width, sy = static_cast<float>(depth_h) / height;
     kd = {k.x * sx, k.y * sy, (k.z + 0.5f) * sx - 0.5f, (k.w + 0.5f) * sy - 0.5f};
   }
   const DepthImage depth = load_depth_image(r, kd.x);
@@ -154,12 +127,6 @@ Mesh depth_receiver_mesh(const Receiver& r, const Camera& camera, int width, int
                                        glm::vec4(0, 0, -1, 0), glm::vec4(0, 0, 0, 1));
   m.transform(to_world);
   return m;
-}
-
-void resolve_depth_receiver(Scene& scene) {
-  Receiver& r = scene.receiver;
-  if (r.depth.empty() || r.mesh) return;
-  r.mesh = depth_receiver_mesh(r, scene.camera, scene.render.width, scene.render.height);
 }
 
 }  // namespace fss

@@ -1,7 +1,7 @@
 // The ray-traced reference (fss/reference.h). For every pixel: a camera ray through the
 // rasteriser's pixel centre, the nearest of the receiver rectangle and the objects, then per
 // light N stratified shadow rays; shadow = the blocked fraction of the light's area.
-#include "fss/reference.h"
+#include "fss/tools/reference.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
@@ -14,14 +14,11 @@
 
 #include <fmt/format.h>
 #include <glm/gtc/matrix_transform.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
+#include "fss/ar/environment.h"
 #include "fss/error.h"
-#include "fss/depth_receiver.h"
-#include "fss/environment.h"
 #include "fss/lights.h"
-#include "reference/progress.h"
+#include "fss/outputs/progress.h"
 
 namespace fss {
 namespace {
@@ -147,17 +144,16 @@ struct Sampler {
 
 }  // namespace
 
-Frame render_reference(const Scene& scene_in, const ReferenceOptions& options) {
-  // The same scene the rasteriser sees: lights from an [environment], a receiver from depth.
-  Scene scene = scene_in;
-  resolve_environment(scene);
-  resolve_depth_receiver(scene);
+Frame render_reference(const PreparedScene& prepared, const ReferenceOptions& options) {
+  // The same prepared scene the rasteriser draws (fss/prepare.h): lights from an
+  // [environment], the receiver's mesh, the background pixels.
+  const Scene& scene = prepared.scene;
   const int W = scene.render.width, H = scene.render.height;
   const int samples = options.samples.value_or(scene.render.reference_samples);
   if (samples <= 0) throw InputError(fmt::format("reference samples: expected a positive number, got {}", samples));
   if (scene.lights.empty()) throw InputError(fmt::format("{}: the scene has no lights", scene.file.string()));
 
-  SceneGeometry geo = build_geometry(scene);
+  const SceneGeometry& geo = prepared.geometry;
   std::vector<Geometry> items;
   for (auto& it : geo.items) {
     Geometry g;
@@ -170,11 +166,11 @@ Frame render_reference(const Scene& scene_in, const ReferenceOptions& options) {
   float scene_scale = std::max(geo.caster_radius, 1e-3f);
   if (scene.receiver.enabled) {
     const Receiver& r = scene.receiver;
-    Mesh m = receiver_mesh(r);
+    const Mesh& m = prepared.receiver;
     Geometry g;
-    g.positions = std::move(m.positions);
-    g.normals = std::move(m.normals);
-    g.indices = std::move(m.indices);
+    g.positions = m.positions;
+    g.normals = m.normals;
+    g.indices = m.indices;
     g.receiver = true;
     items.push_back(std::move(g));
     scene_scale = std::max(scene_scale, 0.5f * std::max(r.size.x, r.size.y));
@@ -215,20 +211,6 @@ Frame render_reference(const Scene& scene_in, const ReferenceOptions& options) {
   camera_matrices(scene.camera, W, H, view, proj);
   const glm::mat4 inv = glm::inverse(proj * view);
 
-  // The photograph, linear, at the output size (as Renderer::set_photo resizes it).
-  cv::Mat photo;
-  if (!scene.background.image.empty()) {
-    cv::Mat bgr = cv::imread(scene.background.image.string(), cv::IMREAD_COLOR);
-    if (bgr.empty())
-      throw InputError(fmt::format("{}: cannot read image (expected a JPEG or PNG photograph)",
-                                   scene.background.image.string()));
-    cv::cvtColor(bgr, photo, cv::COLOR_BGR2RGB);
-    if (photo.cols != W || photo.rows != H) cv::resize(photo, photo, cv::Size(W, H), 0, 0, cv::INTER_AREA);
-  } else {
-    glm::vec3 c = glm::clamp(scene.background.color, 0.0f, 1.0f) * 255.0f + 0.5f;
-    photo = cv::Mat(H, W, CV_8UC3, cv::Scalar(int(c.x), int(c.y), int(c.z)));
-  }
-
   Frame f;
   f.width = W;
   f.height = H;
@@ -238,7 +220,9 @@ Frame render_reference(const Scene& scene_in, const ReferenceOptions& options) {
   f.visibility.assign(N, 0.0f);
   f.distance.assign(N, 0.0f);
   f.mask.assign(N, 0);
-  std::copy(photo.data, photo.data + N * 3, f.composite.begin());
+  // The photograph at the output size, as the rasteriser draws it.
+  std::copy(prepared.background.pixels.begin(), prepared.background.pixels.end(),
+            f.composite.begin());
 
   ProgressBar progress(fmt::format("reference {} ({} rays/light)", scene.file.filename().string(), samples),
                        static_cast<std::size_t>(H));
@@ -333,6 +317,10 @@ Frame render_reference(const Scene& scene_in, const ReferenceOptions& options) {
   rtcReleaseScene(casters);
   rtcReleaseDevice(device);
   return f;
+}
+
+Frame render_reference(const Scene& scene, const ReferenceOptions& options) {
+  return render_reference(prepare_scene_with_environment(scene), options);
 }
 
 }  // namespace fss

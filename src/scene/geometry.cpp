@@ -133,7 +133,6 @@ SceneGeometry build_geometry(const Scene& scene) {
 }
 
 Mesh receiver_mesh(const Receiver& r) {
-  if (r.mesh) return *r.mesh;
   glm::vec3 n = glm::normalize(r.normal), u, v;
   light_axes(n, u, v);
   glm::vec3 hu = u * (0.5f * r.size.x), hv = v * (0.5f * r.size.y);

@@ -159,6 +159,14 @@ class TableReader {
     return true;
   }
 
+  // The number of light parts n: `parts`, or `samples`, its older name, kept so that scenes
+  // written before the rename load unchanged (docs/scene-format.md). Not both.
+  bool parts(int& out) const {
+    if (has("parts") && has("samples"))
+      fail("samples", "expected `parts` or its alias `samples`, not both");
+    return positive_int(has("samples") ? "samples" : "parts", out);
+  }
+
   bool boolean(std::string_view key, bool& out) const {
     const toml::node* n = table_.get(key);
     if (!n) return false;
@@ -377,7 +385,7 @@ class SceneReader {
     auto r = reader(t, "render", "[render]",
                     {"width", "height", "technique", "ambient", "shadow_map_size", "fis",
                      "fis_table_size", "bias_slope", "bias_constant", "normal_offset",
-                     "shadow_filter", "samples", "reference_samples", "pcf_radius",
+                     "shadow_filter", "parts", "samples", "reference_samples", "pcf_radius",
                      "pcss_blocker_samples", "pcss_filter_samples", "msaa"});
     RenderOptions o;
     r.positive_int("width", o.width);
@@ -401,8 +409,8 @@ class SceneReader {
     if (r.has("shadow_filter") && o.shadow_filter != "bilinear" && o.shadow_filter != "nearest")
       r.fail("shadow_filter",
              fmt::format("expected one of \"bilinear\", \"nearest\", got \"{}\"", o.shadow_filter));
-    int samples = 0;
-    if (r.positive_int("samples", samples)) o.samples = samples;
+    int parts = 0;
+    if (r.parts(parts)) o.parts = parts;
     r.positive_int("reference_samples", o.reference_samples);
     if (r.positive_int("msaa", o.msaa) && o.msaa != 1 && o.msaa != 2 && o.msaa != 4 && o.msaa != 8)
       r.fail("msaa", fmt::format("expected 1, 2, 4 or 8 samples per pixel, got {}", o.msaa));
@@ -503,13 +511,13 @@ class SceneReader {
 
   Environment read_environment(const toml::table& t) const {
     auto r = reader(t, "environment", "[environment]",
-                    {"image", "count", "samples", "exposure", "rotation_deg", "background",
+                    {"image", "count", "parts", "samples", "exposure", "rotation_deg", "background",
                      "ambient"});
     Environment e;
     if (!r.file("image", e.image))
       r.fail("image", "expected image = \"<equirectangular .exr or .hdr>\", got none");
     r.positive_int("count", e.count);
-    r.positive_int("samples", e.samples);
+    r.parts(e.parts);
     r.number("exposure", e.exposure);
     r.number("rotation_deg", e.rotation_deg);
     r.boolean("background", e.background);
@@ -613,7 +621,7 @@ class SceneReader {
   Light read_light(const toml::table& t, std::size_t index) const {
     auto r = reader(t, fmt::format("light[{}]", index), "[[light]]",
                     {"type", "center", "normal", "size", "radius", "angular_diameter_deg",
-                     "positions", "samples", "pattern", "seed", "color", "intensity", "pixel"});
+                     "positions", "parts", "samples", "pattern", "seed", "color", "intensity", "pixel"});
     Light l;
     r.choice<Light::Type>("type", l.type,
                           {{"rect", Light::Type::Rect},
@@ -631,7 +639,7 @@ class SceneReader {
       r.fail("positions", fmt::format("a \"points\" light needs positions, a non-empty array of "
                                       "[x, y, z], got {}",
                                       r.has("positions") ? "an empty array" : "none"));
-    r.positive_int("samples", l.samples);
+    r.parts(l.parts);
     r.choice<Light::Pattern>("pattern", l.pattern,
                              {{"grid", Light::Pattern::Grid},
                               {"jittered", Light::Pattern::Jittered}});

@@ -10,14 +10,10 @@
 #include <fmt/format.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "fss/context.h"
-#include "fss/depth_receiver.h"
-#include "fss/environment.h"
 #include "fss/error.h"
+#include "fss/image.h"
 #include "fss/lights.h"
 #include "gl/gl_util.h"
 #include "shadowmaps/shadow_maps.h"
@@ -38,13 +34,11 @@ void camera_matrices(const Camera& cam, int width, int height, glm::mat4& view, 
   const float aspect = static_cast<float>(width) / static_cast<float>(height);
   if (cam.intrinsics) {
     // OpenCV: x_cam = R * X + t, camera x right, y down, z forward; GL eye: y up, z backward.
-    cv::Mat R;
-    cv::Rodrigues(cv::Vec3d(cam.rvec.x, cam.rvec.y, cam.rvec.z), R);
-    glm::mat4 rt(1.0f);
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) rt[c][r] = static_cast<float>(R.at<double>(r, c));
-      rt[3][r] = cam.tvec[r];
-    }
+    // Rodrigues: rvec is the rotation axis times the angle in radians.
+    const float angle = glm::length(cam.rvec);
+    glm::mat4 rt = angle > 0.0f ? glm::rotate(glm::mat4(1.0f), angle, cam.rvec / angle)
+                                : glm::mat4(1.0f);
+    rt[3] = glm::vec4(cam.tvec, 1.0f);
     view = glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, -1.0f, -1.0f)) * rt;
     // Pinhole projection with OpenCV's pixel centres (pixel i is centred on u = i, GL's on
     // x = i + 0.5): ndc_x = 2 (u + 0.5) / w - 1, ndc_y = 1 - 2 (v + 0.5) / h.
@@ -257,10 +251,13 @@ struct Renderer::Impl {
 
   void set_photo(const std::uint8_t* rgb, int w, int h) {
     const int W = scene.render.width, H = scene.render.height;
-    cv::Mat src(h, w, CV_8UC3, const_cast<std::uint8_t*>(rgb));
-    cv::Mat fitted = src;
-    if (w != W || h != H) cv::resize(src, fitted, cv::Size(W, H), 0, 0, cv::INTER_AREA);
-    std::vector<std::uint8_t> rows = to_gl_rows(fitted.ptr<std::uint8_t>(), W, H);
+    Image fitted;
+    if (w != W || h != H) {
+      Image src{w, h, 3, std::vector<std::uint8_t>(rgb, rgb + static_cast<std::size_t>(w) * h * 3)};
+      fitted = resize_rgb(src, W, H);
+      rgb = fitted.pixels.data();
+    }
+    std::vector<std::uint8_t> rows = to_gl_rows(rgb, W, H);
     if (!photo || photo_w != W || photo_h != H) {
       GLuint id;
       glCreateTextures(GL_TEXTURE_2D, 1, &id);
@@ -275,31 +272,6 @@ struct Renderer::Impl {
     }
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     glTextureSubImage2D(photo.get(), 0, 0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
-  }
-
-  void load_background() {
-    const int W = scene.render.width, H = scene.render.height;
-    if (!scene.background.pixels.empty()) {  // e.g. a view out of the [environment] panorama
-      set_photo(scene.background.pixels.data(), scene.background.pixels_width,
-                scene.background.pixels_height);
-    } else if (!scene.background.image.empty()) {
-      cv::Mat bgr = cv::imread(scene.background.image.string(), cv::IMREAD_COLOR);
-      if (bgr.empty())
-        throw InputError(fmt::format("{}: cannot read image (expected a JPEG or PNG photograph)",
-                                     scene.background.image.string()));
-      cv::Mat rgb;
-      cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-      set_photo(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows);
-    } else {
-      glm::vec3 c = glm::clamp(scene.background.color, 0.0f, 1.0f) * 255.0f + 0.5f;
-      std::vector<std::uint8_t> px(static_cast<std::size_t>(W) * H * 3);
-      for (std::size_t i = 0; i < px.size(); i += 3) {
-        px[i] = static_cast<std::uint8_t>(c.x);
-        px[i + 1] = static_cast<std::uint8_t>(c.y);
-        px[i + 2] = static_cast<std::uint8_t>(c.z);
-      }
-      set_photo(px.data(), W, H);
-    }
   }
 
   void build_programs() {
@@ -398,12 +370,12 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>()) {
+Renderer::Renderer(const Scene& scene) : Renderer(prepare_scene(scene)) {}
+
+Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
-  s.scene = scene;
-  // [environment] lights and background, and a receiver meshed from a depth image.
-  resolve_environment(s.scene);
-  resolve_depth_receiver(s.scene);
+  s.scene = std::move(prepared.scene);
+  const Scene& scene = s.scene;
   s.technique = make_technique(s.scene.render.technique);
   // Limits of this GL that the scene file cannot know: bad input, not a GL failure.
   GLint max_size = 0, max_samples = 0, fb_w = 0, fb_h = 0;
@@ -419,7 +391,7 @@ Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   if (ro.msaa > max_samples)
     throw InputError(fmt::format("{}: render.msaa {}: this GL allows at most {} samples",
                                  s.scene.file.string(), ro.msaa, max_samples));
-  SceneGeometry geo = build_geometry(s.scene);
+  const SceneGeometry& geo = prepared.geometry;
   for (auto& item : geo.items) {
     s.objects.push_back(gl::upload_mesh(item.mesh));
     s.albedo.push_back(item.color);
@@ -428,7 +400,7 @@ Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   for (std::size_t i = 0; i < geo.items.size(); ++i)
     if (geo.items[i].cast_shadows) s.casters.push_back(&s.objects[i]);
   // A depth receiver's mesh is drawn instead of the plane; either way it never casts shadows.
-  const Mesh receiver = receiver_mesh(s.scene.receiver);
+  const Mesh& receiver = prepared.receiver;
   s.receiver = gl::upload_mesh(receiver);
 
   ShadowMapOptions mo;
@@ -442,7 +414,8 @@ Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   GLuint vao;
   glCreateVertexArrays(1, &vao);
   s.empty_vao = gl::VertexArray(vao);
-  s.load_background();
+  s.set_photo(prepared.background.pixels.data(), prepared.background.width,
+              prepared.background.height);
 
   std::size_t caster_tris = 0;
   for (std::size_t i = 0; i < geo.items.size(); ++i)

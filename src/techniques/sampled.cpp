@@ -8,7 +8,7 @@ class Sampled final : public Technique {
  public:
   std::string name() const override { return "sampled"; }
   std::vector<LightPart> parts(const Scene& scene) const override {
-    return split_lights(scene.lights, scene.render.samples.value_or(0));
+    return split_lights(scene.lights, scene.render.parts.value_or(0));
   }
   std::vector<std::string> shader_files() const override { return {"src/techniques/sampled.glsl"}; }
 };

@@ -16,7 +16,7 @@
 
 #include "fss/error.h"
 #include "fss/io.h"
-#include "fss/plot.h"
+#include "fss/tools/plot.h"
 
 namespace fss {
 namespace {

@@ -6,6 +6,7 @@
 
 #include "fss/error.h"
 #include "fss/image.h"
+#include "fss/outputs/outputs.h"
 #include "fss/io.h"
 
 namespace fss {
@@ -24,17 +25,6 @@ std::uint16_t to16(float v) {
   return static_cast<std::uint16_t>(std::lround(v * 65535.0f));
 }
 }  // namespace
-
-void write_png(const std::filesystem::path& path, int w, int h, int channels, const std::uint8_t* data) {
-  cv::Mat m(h, w, channels == 3 ? CV_8UC3 : CV_8UC1, const_cast<std::uint8_t*>(data));
-  if (channels == 3) {
-    cv::Mat bgr;
-    cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
-    encode_and_write(path, bgr);
-  } else {
-    encode_and_write(path, m);
-  }
-}
 
 void write_png16(const std::filesystem::path& path, int w, int h, const std::uint16_t* grey) {
   cv::Mat m(h, w, CV_16UC1, const_cast<std::uint16_t*>(grey));

@@ -38,7 +38,7 @@ ShadowMetrics compare_shadow(const Frame& reference, const std::vector<float>& s
 struct TechniqueSpec {
   std::string label;    // as written
   std::string name;     // a technique name (fss/technique.h)
-  int samples = 0;      // parts override, 0 = the scene's
+  int parts = 0;        // light parts override, 0 = the scene's
   std::string fis;      // fuzzy system override, empty = the scene's
 };
 // Throws InputError for a malformed spec or unknown technique.
@@ -67,7 +67,7 @@ struct EvalOptions {
 struct EvalRow {
   std::string scene;       // file stem
   std::string technique;   // spec label
-  int samples = 0;         // shadow maps (parts) the technique used
+  int parts = 0;           // shadow maps (parts) the technique used
   ShadowMetrics metrics;
   double gpu_ms = 0.0;     // median of shadow + main pass GPU time
 };

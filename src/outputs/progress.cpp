@@ -1,4 +1,4 @@
-#include "reference/progress.h"
+#include "fss/outputs/progress.h"
 
 #include <unistd.h>
 

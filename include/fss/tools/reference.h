@@ -5,6 +5,7 @@
 // reference every technique is measured against (fss eval, docs/evaluation.md).
 #include <optional>
 
+#include "fss/prepare.h"
 #include "fss/renderer.h"
 #include "fss/scene.h"
 
@@ -22,6 +23,10 @@ struct ReferenceOptions {
 // shadow, visibility = 1 - shadow, distance (the GPU's normalisation, docs/fuzzy-system.md),
 // mask and the composite with the GPU's shading model. Uses every core (TBB); the result does
 // not depend on the number of threads (each pixel has its own random stream).
+// It is a renderer of its own, not a GPU technique: it takes the same PreparedScene as
+// fss::Renderer (fss/prepare.h), so both see the same lights, receiver and background.
+Frame render_reference(const PreparedScene& scene, const ReferenceOptions& options = {});
+// prepare_scene_with_environment(scene), then the above.
 Frame render_reference(const Scene& scene, const ReferenceOptions& options = {});
 
 }  // namespace fss

@@ -19,6 +19,8 @@
 
 #include <glm/glm.hpp>
 
+#include "fss/prepare.h"
+
 #include "fss/scene.h"
 
 namespace fss {
@@ -70,7 +72,7 @@ struct LightEstimateOptions {
   // The light's angular size is the solid angle of its pixels above this fraction of its peak
   // (above the background), taken as a disk: 0.5 measures a blurred sun at half maximum.
   float size_threshold = 0.5f;
-  int samples = 16;          // parts of each light written out ([[light]] samples)
+  int parts = 16;            // parts n of each light written out ([[light]] parts)
   float exposure = 0.0f;     // stops; scales radiance (only `radiance` below depends on it)
   float rotation_deg = 0.0f; // turns the panorama about +y (positive: counter-clockwise seen
                              // from above, i.e. from +x towards -z)
@@ -102,7 +104,7 @@ LightEstimate estimate_lights(const EnvironmentMap& env, const LightEstimateOpti
 
 // The estimate as scene lights: directional lights travelling along -direction with the
 // estimated angular diameter, colour, and intensity = their irradiance shares.
-std::vector<Light> lights_from_estimate(const LightEstimate& estimate, int samples = 16);
+std::vector<Light> lights_from_estimate(const LightEstimate& estimate, int parts = 16);
 
 // For `fss ar --env` and [environment]: loads the panorama and estimates its lights.
 // Throws InputError naming the file.
@@ -112,7 +114,7 @@ std::vector<Light> lights_from_environment(const std::filesystem::path& file,
 // Writes `estimate` as [[light]] tables (strongest first, each with pixel = [column, row])
 // and the ambient estimate as a comment, atomically. `source` is named in the header.
 std::string estimate_to_toml(const LightEstimate& estimate, const std::string& source,
-                             int samples);
+                             int parts);
 
 // A perspective view out of the panorama through `camera` (its lookAt or AR intrinsics) at
 // width x height: RGB8 sRGB, top row first. Radiance times 2^exposure, clamped to [0, 1].
@@ -121,9 +123,13 @@ std::vector<std::uint8_t> environment_view(const EnvironmentMap& env, const Came
                                            int width, int height, float exposure = 0.0f,
                                            float rotation_deg = 0.0f);
 
-// Resolves a scene's [environment] (if any, and not yet resolved): appends its lights,
-// sets [render] ambient (unless the table says ambient = false) and fills the background's
-// pixels with a view out of the panorama (when background = true). Throws InputError.
-void resolve_environment(Scene& scene);
+// The [environment] step of scene preparation (PrepareOptions::environment, fss/prepare.h):
+// appends the panorama's lights to prepared.scene.lights, sets [render] ambient (unless the
+// table says ambient = false) and, when background = true, makes the background a view out of
+// the panorama. Does nothing without an [environment]. Throws InputError.
+void add_environment(PreparedScene& prepared);
+
+// prepare_scene with add_environment: what every fss tool uses to prepare a scene file.
+PreparedScene prepare_scene_with_environment(const Scene& scene);
 
 }  // namespace fss
