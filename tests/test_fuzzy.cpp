@@ -145,7 +145,7 @@ TEST(FuzzyPaper, TermsArePartitionsOfUnity) {
 // 1/256 (one 8-bit step) of direct evaluation. Grid points are exact up to float rounding.
 TEST(FuzzyPaper, BakedTableAgreesWithDirectEvaluation) {
   auto fis = fss::FuzzySystem::paper();
-  const int size = fss::RenderOptions{}.fis_table_size;
+  const int size = fss::FuzzyTechniqueOptions{}.table_size;
   auto table = fis.bake(size);
   ASSERT_EQ(table.size(), static_cast<std::size_t>(size) * size);
   for (int j = 0; j < size; j += 9)

@@ -77,9 +77,18 @@ TEST(Reference, PointLightIsExactAndDeterministic) {
   EXPECT_LE(wrong, 4);
 }
 
-TEST(Reference, IsATechniqueNameButNotAGpuTechnique) {
-  EXPECT_TRUE(is_technique("reference"));
-  EXPECT_THROW(make_technique("reference"), InputError);
+TEST(Reference, IsARendererOfItsOwnNotAGpuTechnique) {
+  // A scene may ask for it ([render] technique = "reference"); the GPU renderer refuses it
+  // with a message pointing at the reference renderer, and no technique is registered for it.
+  EXPECT_FALSE(is_technique("reference"));
+  Scene s = parse_scene("[render]\ntechnique = \"reference\"\n[[light]]\n", "scene.toml", ".");
+  EXPECT_EQ(s.render.technique, "reference");
+  try {
+    make_technique("reference", s.render.technique_options);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fss::render_reference"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "fss/error.h"
+#include "fss/fuzzy.h"
 #include "fss/scene.h"
 
 namespace fs = std::filesystem;
@@ -145,8 +146,10 @@ type = "directional"
   EXPECT_EQ(s.render.technique, "hard");
   EXPECT_NEAR(s.render.ambient, 0.25f, kTol);
   EXPECT_EQ(s.render.shadow_map_size, 512);
-  EXPECT_TRUE(fs::equivalent(s.render.fis, dir.path() / "mine.fll"));
-  EXPECT_EQ(s.render.fis_table_size, 64);
+  // Technique keys are kept for the technique, which reads its own.
+  const auto fuzzy = fss::FuzzyTechniqueOptions::read(s.render.technique_options);
+  EXPECT_TRUE(fs::equivalent(fuzzy.fis, dir.path() / "mine.fll"));
+  EXPECT_EQ(fuzzy.table_size, 64);
   EXPECT_NEAR(s.render.bias_slope, 1.5f, kTol);
   EXPECT_NEAR(s.render.bias_constant, 3.0f, kTol);  // an integer is accepted for a float
   EXPECT_NEAR(s.render.normal_offset, 0.5f, kTol);
@@ -225,8 +228,9 @@ TEST(SceneParse, AbsentKeysTakeTheDefaultsOfSceneH) {
   EXPECT_EQ(s.render.technique, r.technique);
   EXPECT_EQ(s.render.ambient, r.ambient);
   EXPECT_EQ(s.render.shadow_map_size, r.shadow_map_size);
-  EXPECT_EQ(s.render.fis, r.fis);
-  EXPECT_EQ(s.render.fis_table_size, r.fis_table_size);
+  EXPECT_TRUE(s.render.technique_options.keys().empty());
+  EXPECT_EQ(fss::FuzzyTechniqueOptions::read(s.render.technique_options).table_size,
+            fss::FuzzyTechniqueOptions{}.table_size);
   EXPECT_EQ(s.render.bias_slope, r.bias_slope);
   EXPECT_EQ(s.render.bias_constant, r.bias_constant);
   EXPECT_EQ(s.render.normal_offset, r.normal_offset);
@@ -385,6 +389,15 @@ TEST(SceneParse, EveryClassOfBadInputThrowsInputErrorNamingFileLineAndKey) {
       {"missing image", L + "[background]\nimage = \"nope.jpg\"\n", 3, "background.image",
        "nope.jpg"},
       {"missing fis", L + "[render]\nfis = \"nope.fll\"\n", 3, "render.fis", "nope.fll"},
+      // Technique keys are checked by the technique that reads them, still at load time.
+      {"pcss taps 65", L + "[render]\npcss_filter_samples = 65\n", 3,
+       "render.pcss_filter_samples", "expected a positive integer <= 64, got 65"},
+      {"pcf_radius a string", L + "[render]\npcf_radius = \"wide\"\n", 3, "render.pcf_radius",
+       "expected a non-negative number, got \"wide\""},
+      {"technique key typo", L + "[render]\nwidth = 64\npcf_radus = 3.0\n", 4, "pcf_radus",
+       "unknown key 'pcf_radus' in [render]"},
+      {"technique key of an array", L + "[render]\npcf_radius = [1, 2]\n", 3, "render.pcf_radius",
+       "expected a number, string or boolean"},
       {"points without positions", "[[light]]\n[[light]]\ntype = \"points\"\n", 2,
        "light[1].positions"},
       {"points with empty positions", "[[light]]\ntype = \"points\"\npositions = []\n", 3,

@@ -7,7 +7,20 @@
 #include <string>
 #include <vector>
 
+#include "fss/parameters.h"
+
 namespace fss {
+
+// The [render] keys of the "fuzzy" technique, read by it (src/techniques/fuzzy.cpp):
+//   fis = "file.fll"       the fuzzy system (FLL, FIS or FCL); absent = fis/paper.fll
+//   fis_table_size = 129   side of the baked lookup table, texels (129 puts the paper terms'
+//                          breakpoints on texel centres)
+struct FuzzyTechniqueOptions {
+  std::filesystem::path fis;
+  int table_size = 129;
+  // Throws InputError naming the file, line and key for a bad value or a missing file.
+  static FuzzyTechniqueOptions read(const Parameters& parameters);
+};
 
 // Inputs, both in [0, 1]:
 //   visibility = m / n, the fraction of the light's parts visible from the point;

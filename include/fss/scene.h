@@ -10,6 +10,7 @@
 #include <glm/glm.hpp>
 
 #include "fss/mesh.h"
+#include "fss/parameters.h"
 
 namespace fss {
 
@@ -20,9 +21,6 @@ struct RenderOptions {
   std::string technique = "fuzzy"; // "hard" | "sampled" | "fuzzy" (see technique.h)
   float ambient = 0.3f;            // fraction of the light left in the umbra, in [0, 1]
   int shadow_map_size = 1024;      // side of each part's square shadow map, in texels
-  std::string fis;                 // fuzzy system file (FLL, FIS or FCL); empty = fis/paper.fll
-  int fis_table_size = 129;        // side of the baked fuzzy lookup texture, in texels (129 puts
-                                   // the paper terms' breakpoints on texel centres)
   // Slope-scaled depth bias applied while rendering the shadow maps (glPolygonOffset factor).
   float bias_slope = 2.0f;
   // Constant depth bias (glPolygonOffset units, in units of the depth format's resolution).
@@ -39,10 +37,13 @@ struct RenderOptions {
   // and shadow-catcher edges, resolved in linear space. The AOVs are resolved too (averaged
   // over a pixel's samples at edges), so exact per-pixel tests and `fss eval` use 1.
   int msaa = 1;
-  int reference_samples = 1024;    // "reference": shadow rays per area light and pixel
-  float pcf_radius = 2.0f;         // "pcf": radius of the Poisson-disk kernel, shadow-map texels
-  int pcss_blocker_samples = 16;   // "pcss": taps of the blocker search
-  int pcss_filter_samples = 32;    // "pcss": taps of the variable-width filter
+  // Shadow rays per area light and pixel of the ray-traced reference (fss/tools/reference.h).
+  int reference_samples = 1024;
+  // Every other [render] key, as written: each technique reads its own (fis and
+  // fis_table_size: fss::FuzzyTechniqueOptions in fss/fuzzy.h; pcf_radius: "pcf";
+  // pcss_blocker_samples, pcss_filter_samples: "pcss"; see docs/scene-format.md). Set one in
+  // code with technique_options.set("pcf_radius", 3.0).
+  Parameters technique_options{"render", {}};
 };
 
 // [camera]

@@ -285,7 +285,8 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
       Scene s = scene;
       s.render.technique = spec.name;
       if (spec.parts > 0) s.render.parts = spec.parts;
-      if (!spec.fis.empty()) s.render.fis = spec.fis;
+      if (!spec.fis.empty())
+        s.render.technique_options.set("fis", fs::absolute(spec.fis).string());
       Renderer renderer(prepare_scene_with_environment(s));
       Frame frame;
       for (int i = 0; i < opt.warmup; ++i) {

@@ -5,6 +5,7 @@
 // naming the file, the line and column toml++ recorded for the offending node, the key path
 // ([[object]] and [[light]] tables are numbered from 0 in order of appearance) and what was
 // expected.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
@@ -20,6 +21,7 @@
 #include "fss/error.h"
 #include "fss/io.h"
 #include "fss/scene.h"
+#include "fss/parameters.h"
 #include "fss/technique.h"
 
 namespace fss {
@@ -88,7 +90,7 @@ class TableReader {
   // `path` prefixes keys in messages ("light[2]"); `title` names the table in "unknown key"
   // messages ("[[light]]").
   TableReader(const std::string& file, const fs::path& base_dir, const toml::table& table,
-              std::string path, std::string title, std::initializer_list<std::string_view> keys)
+              std::string path, std::string title, const std::vector<std::string_view>& keys)
       : file_(file), base_dir_(base_dir), table_(table), path_(std::move(path)) {
     for (auto&& [key, value] : table) {
       bool known = false;
@@ -377,31 +379,51 @@ class SceneReader {
   }
 
   TableReader reader(const toml::table& t, std::string path, std::string title,
-                     std::initializer_list<std::string_view> keys) const {
+                     const std::vector<std::string_view>& keys) const {
     return TableReader(name_, base_dir_, t, std::move(path), std::move(title), keys);
   }
 
   RenderOptions read_render(const toml::table& t) const {
-    auto r = reader(t, "render", "[render]",
-                    {"width", "height", "technique", "ambient", "shadow_map_size", "fis",
-                     "fis_table_size", "bias_slope", "bias_constant", "normal_offset",
-                     "shadow_filter", "parts", "samples", "reference_samples", "pcf_radius",
-                     "pcss_blocker_samples", "pcss_filter_samples", "msaa"});
+    // The keys every technique shares are read here; all others are kept, as written, for the
+    // technique they belong to (fss/parameters.h), which reads and checks its own.
+    static constexpr std::string_view kCommon[] = {
+        "width", "height", "technique", "ambient", "shadow_map_size", "bias_slope",
+        "bias_constant", "normal_offset", "shadow_filter", "parts", "samples",
+        "reference_samples", "msaa"};
     RenderOptions o;
+    o.technique_options = Parameters("render", base_dir_);
+    std::vector<std::string_view> keys(std::begin(kCommon), std::end(kCommon));
+    for (auto&& [key, value] : t) {
+      if (std::find(std::begin(kCommon), std::end(kCommon), key.str()) != std::end(kCommon))
+        continue;
+      keys.push_back(key.str());
+      const auto& where = value.source();
+      const std::string at = fmt::format("{}:{}:{}", name_, where.begin.line, where.begin.column);
+      Parameters::Value v;
+      if (auto* i = value.as_integer()) v = i->get();
+      else if (auto* d = value.as_floating_point()) v = d->get();
+      else if (auto* str = value.as_string()) v = str->get();
+      else if (auto* b = value.as_boolean()) v = b->get();
+      else
+        fail_at(where, fmt::format("render.{}", key.str()),
+                fmt::format("expected a number, string or boolean, got {}", describe(value)));
+      o.technique_options.set(std::string(key.str()), std::move(v), at);
+    }
+    auto r = reader(t, "render", "[render]", keys);
     r.positive_int("width", o.width);
     r.positive_int("height", o.height);
-    if (r.string("technique", o.technique) && !is_technique(o.technique)) {
+    // "reference" is the ray-traced reference renderer (fss/tools/reference.h), not a GPU
+    // technique; the file may still ask for it.
+    if (r.string("technique", o.technique) && !is_technique(o.technique) &&
+        o.technique != "reference") {
       std::string names;
       for (auto& n : technique_names())
         names += fmt::format("{}\"{}\"", names.empty() ? "" : ", ", n);
-      r.fail("technique",
-             fmt::format("expected one of {}, got \"{}\" (unknown technique)", names, o.technique));
+      r.fail("technique", fmt::format("expected one of {} or \"reference\", got \"{}\" (unknown technique)",
+                                      names, o.technique));
     }
     r.number("ambient", o.ambient, kUnit);
     r.positive_int("shadow_map_size", o.shadow_map_size);
-    fs::path fis;
-    if (r.file("fis", fis)) o.fis = fis.string();
-    r.positive_int("fis_table_size", o.fis_table_size);
     r.number("bias_slope", o.bias_slope);
     r.number("bias_constant", o.bias_constant);
     r.number("normal_offset", o.normal_offset, kNonNegative);
@@ -414,11 +436,8 @@ class SceneReader {
     r.positive_int("reference_samples", o.reference_samples);
     if (r.positive_int("msaa", o.msaa) && o.msaa != 1 && o.msaa != 2 && o.msaa != 4 && o.msaa != 8)
       r.fail("msaa", fmt::format("expected 1, 2, 4 or 8 samples per pixel, got {}", o.msaa));
-    r.number("pcf_radius", o.pcf_radius, kNonNegative);
-    r.positive_int("pcss_blocker_samples", o.pcss_blocker_samples);
-    r.positive_int("pcss_filter_samples", o.pcss_filter_samples);
-    if (o.pcss_blocker_samples > 64) r.fail("pcss_blocker_samples", fmt::format("expected a positive integer <= 64, got {}", o.pcss_blocker_samples));
-    if (o.pcss_filter_samples > 64) r.fail("pcss_filter_samples", fmt::format("expected a positive integer <= 64, got {}", o.pcss_filter_samples));
+    // Every other key must belong to some technique: each reads (and checks) its own.
+    check_technique_parameters(o.technique_options);
     return o;
   }
 

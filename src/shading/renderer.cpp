@@ -376,7 +376,7 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.scene = std::move(prepared.scene);
   const Scene& scene = s.scene;
-  s.technique = make_technique(s.scene.render.technique);
+  s.technique = make_technique(s.scene.render.technique, s.scene.render.technique_options);
   // Limits of this GL that the scene file cannot know: bad input, not a GL failure.
   GLint max_size = 0, max_samples = 0, fb_w = 0, fb_h = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);

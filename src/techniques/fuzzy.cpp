@@ -10,14 +10,15 @@ namespace fss {
 namespace {
 class Fuzzy final : public Technique {
  public:
+  explicit Fuzzy(const Parameters& p) : options_(FuzzyTechniqueOptions::read(p)) {}
   std::string name() const override { return "fuzzy"; }
   std::vector<LightPart> parts(const Scene& scene) const override {
     return split_lights(scene.lights, scene.render.parts.value_or(0));
   }
   std::vector<std::string> shader_files() const override { return {"src/techniques/fuzzy.glsl"}; }
-  void prepare(const Scene& scene) override {
-    FuzzySystem fis = scene.render.fis.empty() ? FuzzySystem::paper() : FuzzySystem::load(scene.render.fis);
-    size_ = scene.render.fis_table_size;
+  void prepare(const Scene& /*scene*/) override {
+    FuzzySystem fis = options_.fis.empty() ? FuzzySystem::paper() : FuzzySystem::load(options_.fis);
+    size_ = options_.table_size;
     std::vector<float> table = fis.bake(size_);
     GLuint t;
     glCreateTextures(GL_TEXTURE_2D, 1, &t);
@@ -35,9 +36,17 @@ class Fuzzy final : public Technique {
   }
 
  private:
+  FuzzyTechniqueOptions options_;
   gl::Texture table_;
   int size_ = 0;
 };
 }  // namespace
-std::unique_ptr<Technique> make_fuzzy_technique() { return std::make_unique<Fuzzy>(); }
+std::unique_ptr<Technique> make_fuzzy_technique(const Parameters& p) { return std::make_unique<Fuzzy>(p); }
+
+FuzzyTechniqueOptions FuzzyTechniqueOptions::read(const Parameters& p) {
+  FuzzyTechniqueOptions o;
+  o.fis = p.file("fis");
+  o.table_size = p.integer("fis_table_size", o.table_size, 1, 4096, "a positive integer <= 4096");
+  return o;
+}
 }  // namespace fss

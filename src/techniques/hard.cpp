@@ -22,5 +22,5 @@ class Hard final : public Technique {
   std::vector<std::string> shader_files() const override { return {"src/techniques/sampled.glsl"}; }
 };
 }  // namespace
-std::unique_ptr<Technique> make_hard_technique() { return std::make_unique<Hard>(); }
+std::unique_ptr<Technique> make_hard_technique(const Parameters&) { return std::make_unique<Hard>(); }
 }  // namespace fss

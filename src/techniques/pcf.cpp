@@ -1,5 +1,8 @@
 // "pcf": percentage-closer filtering (Reeves, Salesin, Cook 1987) with a fixed 16-tap
-// Poisson-disk kernel of [render] pcf_radius texels on each light's centre map.
+// Poisson-disk kernel of pcf_radius texels on each light's centre map.
+//
+// [render] keys it reads:
+//   pcf_radius = 2.0   radius of the kernel, shadow-map texels (>= 0)
 #include <epoxy/gl.h>
 
 #include <fmt/format.h>
@@ -27,12 +30,13 @@ std::vector<LightPart> light_centre_parts(const Scene& scene) {
 namespace {
 class Pcf final : public Technique {
  public:
+  explicit Pcf(const Parameters& p)
+      : radius_(static_cast<float>(p.number("pcf_radius", 2.0, 0.0, 1e30, "a non-negative number"))) {}
   std::string name() const override { return "pcf"; }
   std::vector<LightPart> parts(const Scene& scene) const override { return light_centre_parts(scene); }
   std::vector<std::string> shader_files() const override {
     return {"src/techniques/poisson.glsl", "src/techniques/pcf.glsl"};
   }
-  void prepare(const Scene& scene) override { radius_ = scene.render.pcf_radius; }
   void bind(unsigned program, int /*first_unit*/) const override {
     bind_poisson(program);
     glProgramUniform1f(program, glGetUniformLocation(program, "fss_pcf_radius"), radius_);
@@ -40,8 +44,8 @@ class Pcf final : public Technique {
   std::string describe() const override { return fmt::format("pcf (16 taps, {} texels)", radius_); }
 
  private:
-  float radius_ = 2.0f;
+  float radius_;
 };
 }  // namespace
-std::unique_ptr<Technique> make_pcf_technique() { return std::make_unique<Pcf>(); }
+std::unique_ptr<Technique> make_pcf_technique(const Parameters& p) { return std::make_unique<Pcf>(p); }
 }  // namespace fss

@@ -1,6 +1,8 @@
-// "pcss": percentage-closer soft shadows (Fernando 2005) on each light's centre map; the
-// blocker search and filter tap counts come from [render] pcss_blocker_samples and
-// pcss_filter_samples.
+// "pcss": percentage-closer soft shadows (Fernando 2005) on each light's centre map.
+//
+// [render] keys it reads:
+//   pcss_blocker_samples = 16   taps of the blocker search (1 to 64)
+//   pcss_filter_samples = 32    taps of the variable-width filter (1 to 64)
 #include <epoxy/gl.h>
 
 #include <algorithm>
@@ -41,6 +43,9 @@ float pcss_light_size(const Light& l) {
 namespace {
 class Pcss final : public Technique {
  public:
+  explicit Pcss(const Parameters& p)
+      : blocker_(p.integer("pcss_blocker_samples", 16, 1, 64, "a positive integer <= 64")),
+        filter_(p.integer("pcss_filter_samples", 32, 1, 64, "a positive integer <= 64")) {}
   std::string name() const override { return "pcss"; }
   std::vector<LightPart> parts(const Scene& scene) const override { return light_centre_parts(scene); }
   std::vector<std::string> shader_files() const override {
@@ -51,8 +56,6 @@ class Pcss final : public Technique {
       throw InputError(fmt::format("pcss: at most 16 lights, the scene has {}", scene.lights.size()));
     sizes_.assign(16, 0.0f);
     for (std::size_t i = 0; i < scene.lights.size(); ++i) sizes_[i] = pcss_light_size(scene.lights[i]);
-    blocker_ = std::clamp(scene.render.pcss_blocker_samples, 1, 64);
-    filter_ = std::clamp(scene.render.pcss_filter_samples, 1, 64);
   }
   void bind(unsigned program, int /*first_unit*/) const override {
     bind_poisson(program);
@@ -66,8 +69,8 @@ class Pcss final : public Technique {
 
  private:
   std::vector<float> sizes_;
-  int blocker_ = 16, filter_ = 32;
+  int blocker_, filter_;
 };
 }  // namespace
-std::unique_ptr<Technique> make_pcss_technique() { return std::make_unique<Pcss>(); }
+std::unique_ptr<Technique> make_pcss_technique(const Parameters& p) { return std::make_unique<Pcss>(p); }
 }  // namespace fss

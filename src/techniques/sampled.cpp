@@ -13,5 +13,7 @@ class Sampled final : public Technique {
   std::vector<std::string> shader_files() const override { return {"src/techniques/sampled.glsl"}; }
 };
 }  // namespace
-std::unique_ptr<Technique> make_sampled_technique() { return std::make_unique<Sampled>(); }
+std::unique_ptr<Technique> make_sampled_technique(const Parameters&) {
+  return std::make_unique<Sampled>();
+}
 }  // namespace fss

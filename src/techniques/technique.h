@@ -5,7 +5,9 @@
 //   void fss_technique(vec3 P, vec3 N, out float shadow, out float visibility,
 //                      out float distance);
 // It may call fss_visibility / fss_part_visibility (src/visibility/visibility.glsl).
-// Adding a technique = one new file here plus one line in registry.cpp.
+// Adding a technique = one new file here plus one line in registry.cpp. A technique reads its
+// own [render] keys from the Parameters it is made with (in its constructor, no GL work), so
+// that a scene file is checked against every technique's keys when it is loaded.
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,7 +33,7 @@ class Technique {
   virtual std::string describe() const { return name(); }
 };
 
-// Throws InputError for an unknown name.
-std::unique_ptr<Technique> make_technique(const std::string& name);
+// Throws InputError for an unknown name or a bad value of one of its keys.
+std::unique_ptr<Technique> make_technique(const std::string& name, const Parameters& options);
 
 }  // namespace fss
