@@ -5,7 +5,7 @@ flat in int v_layer[];
 void main() {
   for (int i = 0; i < 3; ++i) {
     gl_Layer = v_layer[0];
-    gl_Position = fss_parts[v_layer[0]].view_proj * vec4(v_world[i], 1.0);
+    gl_Position = fss_part_clip(v_layer[0], v_world[i]);
     EmitVertex();
   }
   EndPrimitive();

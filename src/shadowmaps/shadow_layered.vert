@@ -2,6 +2,6 @@
 // texture array (ARB_shader_viewport_layer_array lets the vertex shader write gl_Layer).
 layout(location = 0) in vec3 a_position;
 void main() {
-  gl_Position = fss_parts[gl_InstanceID].view_proj * vec4(a_position, 1.0);
+  gl_Position = fss_part_clip(gl_InstanceID, a_position);
   gl_Layer = gl_InstanceID;
 }

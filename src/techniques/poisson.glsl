@@ -1,21 +1,6 @@
-// Shared by pcf and pcss: projecting a point into a part's shadow map and Poisson-disk
-// filtered depth comparisons. Needs parts.glsl and visibility.glsl.
+// Shared by pcf and pcss: Poisson-disk filtered depth comparisons around a point projected
+// into a part's shadow map (fss_project, parts.glsl). Needs parts.glsl and visibility.glsl.
 uniform vec2 fss_poisson[64];  // best-candidate points in the unit disk (poisson.cpp)
-
-// P (moved along N by the normal offset, as fss_part_visibility does) in part i's map: uv,
-// window depth `ref` and linear depth `zr` along the view axis. False behind the light.
-bool fss_project(int i, vec3 P, vec3 N, out vec2 uv, out float ref, out float zr) {
-  FssPart part = fss_parts[i];
-  float z = dot(P - part.origin.xyz, part.forward.xyz);
-  float texel = part.params.z * (part.origin.w == 1.0 ? max(z, 0.0) : 1.0);
-  vec3 Q = P + N * (fss_normal_offset * texel);
-  vec4 clip = part.view_proj * vec4(Q, 1.0);
-  vec3 ndc = clip.xyz / clip.w;
-  uv = ndc.xy * 0.5 + 0.5;
-  zr = dot(Q - part.origin.xyz, part.forward.xyz);
-  ref = min(ndc.z * 0.5 + 0.5, 1.0);
-  return clip.w > 0.0 && ndc.z >= -1.0;
-}
 
 // One bilinear 2x2 comparison at uv (1 = lit; outside the map = lit, the frustum holds every
 // caster), with the bilinear weight `wb` of the blocking texels and their weighted linear

@@ -3,7 +3,6 @@
 // distance from the occluder). Needs parts.glsl.
 uniform sampler2DArray fss_shadow_maps;  // raw depths, compare mode off; gathered 2x2
 uniform int fss_part_count;
-uniform float fss_normal_offset;         // in texels at the point's depth
 uniform bool fss_filter_nearest;         // true: one texel per part, m is an integer count
 
 // Linear depth along the part's view axis of a window-space depth d in [0, 1].
@@ -17,25 +16,13 @@ float fss_linear_depth(int i, float d) {
 // Visibility of part i from P in [0, 1] (bilinear 2x2 comparison, or the nearest texel), and
 // the linear depth of the blockers among those texels (`blocked` = their bilinear weight).
 float fss_part_visibility(int i, vec3 P, vec3 N, out float blocker_depth, out float receiver_depth) {
-  FssPart part = fss_parts[i];
-  vec3 to_point = P - part.origin.xyz;
-  float z = dot(to_point, part.forward.xyz);
-  // Normal offset (texel size at this depth, times the offset in texels), so that a lit
-  // surface never falls behind its own depth samples.
-  float texel = part.params.z * (part.origin.w == 1.0 ? max(z, 0.0) : 1.0);
-  vec3 Q = P + N * (fss_normal_offset * texel);
-  vec4 clip = part.view_proj * vec4(Q, 1.0);
-  vec3 ndc = clip.xyz / clip.w;
-  vec2 uv = ndc.xy * 0.5 + 0.5;
-  receiver_depth = dot(Q - part.origin.xyz, part.forward.xyz);
+  vec2 uv;
+  float ref;
+  bool seen = fss_project(i, P, N, uv, ref, receiver_depth);
   blocker_depth = receiver_depth;
   // Outside the part's frustum there is no caster between the point and the part: the
   // frustum was fitted around every caster. Behind the light: lit as well.
-  if (clip.w <= 0.0 || any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) ||
-      ndc.z < -1.0)
-    return 1.0;
-  // Beyond the far plane, compare against the far plane: a caster in front still blocks.
-  float ref = min(ndc.z * 0.5 + 0.5, 1.0);
+  if (!seen || any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return 1.0;
   vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
   vec2 t = uv * size - 0.5;
   vec2 f = fract(t);
