@@ -15,6 +15,7 @@
 
 #include "fss/ar/environment.h"
 #include "fss/tools/bench.h"
+#include "fss/tools/stats.h"
 #include "fss/context.h"
 #include "fss/error.h"
 #include "fss/outputs/outputs.h"
@@ -28,15 +29,6 @@ namespace {
 
 // Bump when the way models are built changes, so that old caches are rebuilt.
 constexpr int kModelVersion = 2;
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const std::size_t h = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
-  const double hi = v[h];
-  if (v.size() % 2 == 1) return hi;
-  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
-}
 
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);

@@ -20,6 +20,7 @@
 #include "fss/outputs/outputs.h"
 #include "fss/io.h"
 #include "fss/tools/reference.h"
+#include "fss/tools/stats.h"
 #include "fss/technique.h"
 #include "fss/outputs/progress.h"
 
@@ -180,13 +181,6 @@ std::string safe_name(std::string s) {
   for (char& c : s)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
   return s;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return -1.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // gnuplot pngcairo: gpu_ms on x (log), penumbra RMSE on y, one labelled point per technique.
