@@ -173,6 +173,7 @@ if(FSS_INSTALL)
   install(FILES ${FSS_GENERATED}/fssConfig.cmake ${FSS_GENERATED}/fssConfigVersion.cmake
           DESTINATION ${FSS_CMAKEDIR})
   # pkg-config for the core (static: its private dependencies go in Requires.private).
+  file(RELATIVE_PATH FSS_PC_TO_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
   configure_file(${FSS_ROOT}/cmake/fss-core.pc.in ${FSS_GENERATED}/fss-core.pc @ONLY)
   install(FILES ${FSS_GENERATED}/fss-core.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 endif()
