@@ -20,7 +20,7 @@ ninja -C "$build" -j"$jobs" fss >/dev/null
 
 # The defaults of this script are the run docs/benchmarks.md shows; any argument given
 # later overrides them (CLI11 keeps the last value).
-"$build/fss" bench --out "$out" "$@"
+"$build/fss" bench -o "$out" "$@"
 
 if [ -z "${FSS_BENCH_NO_DOCS:-}" ]; then
   doc="$here/docs/benchmarks.md"

@@ -11,7 +11,7 @@ mkdir -p "$OUT" docs/img
 TRAIN="scenes/eval/sphere_small_light.toml scenes/eval/sphere_wide_light.toml scenes/eval/box_contact.toml scenes/eval/bunny.toml"
 HELD="scenes/eval/elephant.toml scenes/eval/armadillo.toml scenes/eval/two_objects.toml"
 "$FSS" fis fit $TRAIN --held-out $HELD --cache "$OUT/cache" --max-evals 300 -o fis/fitted.fll | tee "$OUT/fit.txt"
-"$FSS" eval scenes/eval/*.toml --out "$OUT" \
+"$FSS" eval scenes/eval/*.toml -o "$OUT" \
   --techniques hard,pcf,pcss,sampled:16,sampled:64,fuzzy:16,fuzzy:16@fis/fitted.fll
 # Small copies of the plots and a few heat maps for the docs.
 for f in "$OUT"/*-quality-time.png; do cp "$f" "docs/img/eval-$(basename "$f")"; done

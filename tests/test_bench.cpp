@@ -114,7 +114,7 @@ TEST(BenchCli, SmokeRunWritesOneRowPerModelAndTechnique) {
       GTEST_SKIP() << (meshes / f).string() << " is missing (run scripts/setup.sh)";
   test::TempDir dir("fss_bench_cli");
   const std::string cmd = std::string(FSS_CLI) + " bench --models " + meshes.string() +
-                          " --out " + dir.path().string() +
+                          " -o " + dir.path().string() +
                           " --scale-counts 0.002 --width 64 --height 36 --frames 3 --warmup 1"
                           " --shadow-map-size 128 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "fss/version.h"
 #include "test_util.h"
 
 namespace fss {
@@ -187,6 +188,121 @@ TEST_F(Cli, FisEvalGivesTheInvariantEnds) {
   EXPECT_NE(umbra.output.find("shadow 1.000000"), std::string::npos) << umbra.output;
   Result pen = run("fis eval paper 0.5 0.5");
   EXPECT_NE(pen.output.find("region penumbra"), std::string::npos) << pen.output;
+}
+
+// A tiny equirectangular Radiance HDR (flat RGBE scanlines, which every reader accepts under
+// 8 pixels wide): a dim uniform sky with one bright pixel.
+void write_tiny_hdr(const std::string& file) {
+  std::ofstream out(file, std::ios::binary);
+  const int w = 4, h = 2;
+  out << "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y " << h << " +X " << w << "\n";
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const unsigned char bright[4] = {200, 200, 200, 136}, dim[4] = {128, 128, 128, 128};
+      out.write(reinterpret_cast<const char*>(x == 1 && y == 0 ? bright : dim), 4);
+    }
+}
+
+// A quick `fss eval` of `scene` (the hard technique against a 4-ray reference) into the folder
+// `dir`, given with `flag`; it must write results.csv there.
+void expect_eval_writes_into(const std::string& scene, const std::string& flag, const std::string& dir) {
+  Result r = run("eval " + scene + " --techniques hard --reference-samples 4 --frames 1 --no-plots " +
+                 flag + " " + dir);
+  EXPECT_EQ(r.code, 0) << flag << "\n" << r.output;
+  EXPECT_EQ(test::slurp(dir + "/results.csv").rfind("scene,technique,parts,", 0), 0u) << flag;
+}
+
+// `fss bench` checks its output folder before any (slow) GL work and names the value it was
+// given with `flag`: a file is not a folder.
+void expect_bench_names_its_folder(const std::string& models, const std::string& flag,
+                                   const std::string& file) {
+  std::ofstream(file) << "x";
+  Result r = run("bench --models " + models + " " + flag + " " + file);
+  EXPECT_EQ(r.code, 2) << flag << "\n" << r.output;
+  EXPECT_NE(r.output.find("-o " + file + ": exists and is not a folder"), std::string::npos)
+      << flag << "\n" << r.output;
+}
+
+TEST_F(Cli, VersionPrintsTheProjectVersionBeforeOrAfterAnySubcommand) {
+  const std::string expected = std::string("fss ") + FSS_VERSION_STRING + "\n";
+  for (const char* args : {"--version", "render --version", "fis plot --version",
+                           "light estimate --version"}) {
+    Result r = run(args);
+    EXPECT_EQ(r.code, 0) << args << "\n" << r.output;
+    EXPECT_EQ(r.output, expected) << args;
+  }
+}
+
+TEST_F(Cli, VerboseIsAcceptedBeforeOrAfterTheSubcommand) {
+  const std::string render = "render " + scene_.string() + " -o " + path("v.png");
+  Result quiet = run(render);
+  ASSERT_EQ(quiet.code, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("info:"), std::string::npos) << quiet.output;
+  for (const std::string& args : {"-v " + render, render + " -v", render + " --verbose"}) {
+    Result r = run(args);
+    EXPECT_EQ(r.code, 0) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("info: GL:"), std::string::npos) << args << "\n" << r.output;
+  }
+  // Nested subcommands hand it up two levels.
+  write_tiny_hdr(path("env.hdr"));
+  for (const std::string& args :
+       {std::string("fis eval paper 0.5 0.2 -v"), "light estimate " + path("env.hdr") + " -v"}) {
+    Result r = run(args);
+    EXPECT_EQ(r.code, 0) << args << "\n" << r.output;
+  }
+  // A global flag is not a licence for anything: unknown options are still bad input.
+  Result bad = run(render + " --verbosity");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--verbosity"), std::string::npos) << bad.output;
+}
+
+// Every command that writes a file or folder takes -o and --output; the cheap ones are run.
+TEST_F(Cli, EveryCommandThatWritesTakesDashOAndOutput) {
+  for (const char* cmd : {"render", "demo", "eval", "bench", "fis plot", "fis fit",
+                          "light estimate", "ar", "ar synth-video"}) {
+    Result r = run(std::string(cmd) + " --help");
+    EXPECT_EQ(r.code, 0) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find("-o,--output"), std::string::npos) << cmd << "\n" << r.output;
+  }
+  write_tiny_hdr(path("env.hdr"));
+  const bool gnuplot = std::system("gnuplot --version >/dev/null 2>&1") == 0;
+  for (const std::string f : {"-o", "--output"}) {
+    Result r = run("render " + scene_.string() + " " + f + " " + path("render" + f + ".png"));
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_TRUE(std::filesystem::exists(path("render" + f + ".png"))) << f;
+
+    r = run("light estimate " + path("env.hdr") + " --count 1 " + f + " " + path("lights" + f + ".toml"));
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(test::slurp(path("lights" + f + ".toml")).find("[[light]]"), std::string::npos) << f;
+
+    expect_eval_writes_into(scene_.string(), f, path("eval" + f));
+    expect_bench_names_its_folder(dir_.path().string(), f, path("bench" + f));
+
+    if (!gnuplot) continue;  // fis plot draws with gnuplot
+    const std::string png = path("fis" + f + ".png");
+    r = run("fis plot " + std::string(FSS_SOURCE_DIR) + "/fis/paper.fll " + f + " " + png);
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_FALSE(cv::imread(png).empty()) << f;
+  }
+}
+
+// The older spellings keep working: --samples for --parts, --out for -o.
+TEST_F(Cli, OldSpellingsStillWork) {
+  write_tiny_hdr(path("env.hdr"));
+  for (const std::string flag : {"--parts", "--samples"}) {
+    Result r = run("light estimate " + path("env.hdr") + " --count 1 " + flag + " 5");
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("\nparts = 5\n"), std::string::npos) << flag << "\n" << r.output;
+    r = run("light estimate " + path("env.hdr") + " " + flag + " 0");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("--parts/--samples 0"), std::string::npos) << r.output;
+
+    r = run("render " + scene_.string() + " -o " + path("s.png") + " " + flag + " 9 --stats");
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("light parts      9 "), std::string::npos) << flag << "\n" << r.output;
+  }
+  expect_eval_writes_into(scene_.string(), "--out", path("eval-out"));
+  expect_bench_names_its_folder(dir_.path().string(), "--out", path("bench-out"));
 }
 
 }  // namespace

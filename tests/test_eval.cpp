@@ -1,7 +1,6 @@
 // `fss eval` and `fss fis fit` smoke runs on a tiny scene, and the fit's objective dropping.
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -40,23 +39,16 @@ size = [0.8, 0.8]
 samples = 4
 )";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 TEST(Eval, CliSmokeRunWritesEveryOutputAndReusesTheReference) {
   test::TempDir dir("fss_test_eval");
   std::ofstream(dir / "tiny.toml") << kTinyScene;
   const fs::path out = dir / "out";
   const std::string cmd = std::string(FSS_CLI) + " eval " + (dir / "tiny.toml").string() +
-                          " --techniques hard,pcf,pcss,sampled:4,fuzzy:4 --frames 2 --out " +
+                          " --techniques hard,pcf,pcss,sampled:4,fuzzy:4 --frames 2 -o " +
                           out.string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  const std::string csv = slurp(out / "results.csv");
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "scene,technique,samples,rmse,penumbra_rmse,max_error,ssim,gpu_ms");
+  const std::string csv = test::slurp(out / "results.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms");
   int lines = 0;
   for (char c : csv) lines += c == '\n';
   EXPECT_EQ(lines, 6);

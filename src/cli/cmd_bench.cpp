@@ -58,7 +58,8 @@ void add_bench_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--warmup", a->options.warmup, "untimed frames before them")->capture_default_str();
   cmd->add_option("--techniques", a->techniques, "comma-separated techniques")->capture_default_str();
-  cmd->add_option("--out", a->out, "folder for bench.csv, bench.md and the built models")
+  cmd->add_option("-o,--output,--out", a->out,
+                  "folder for bench.csv, bench.md and the built models (--out: older name)")
       ->capture_default_str();
   cmd->add_option("--scale-counts", a->options.scale_counts,
                   "multiply the paper's triangle counts (e.g. 0.01 for a smoke test)")
@@ -79,7 +80,7 @@ void add_bench_command(CLI::App& app) {
                                    "libcgal-demo; run scripts/setup.sh)",
                                    o.models_dir.string()));
     if (fs::exists(o.out_dir) && !fs::is_directory(o.out_dir))
-      throw InputError(fmt::format("--out {}: exists and is not a folder", o.out_dir.string()));
+      throw InputError(fmt::format("-o {}: exists and is not a folder", o.out_dir.string()));
     fs::create_directories(o.out_dir);
 
     HeadlessContext context;

@@ -1,4 +1,4 @@
-// fss eval SCENE... [--techniques LIST] [--reference-samples N] [--frames N] --out DIR
+// fss eval SCENE... [--techniques LIST] [--reference-samples N] [--frames N] -o DIR
 #include <iostream>
 
 #include <fmt/format.h>
@@ -27,7 +27,9 @@ void add_eval_command(CLI::App& app) {
                              "rays per area light of the reference (default: each scene's reference_samples)");
   cmd->add_option("--frames", opt->frames, "timed frames per technique (median)")->capture_default_str();
   cmd->add_flag("--no-plots", [opt](std::int64_t) { opt->plots = false; }, "skip the gnuplot plots");
-  cmd->add_option("--out", *out, "output folder (created; the reference cache lives in OUT/cache)")->required();
+  cmd->add_option("-o,--output,--out", *out,
+                  "output folder (created; the reference cache lives in OUT/cache; --out: older name)")
+      ->required();
   cmd->callback([=] {
     for (auto& s : *scenes) opt->scenes.emplace_back(s);
     opt->techniques.clear();

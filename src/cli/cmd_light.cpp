@@ -1,5 +1,6 @@
-// fss light estimate ENV.(exr|hdr) [-o lights.toml] [--count K] [--levels L]: median-cut light
-// estimation from an equirectangular HDR panorama (fss/environment.h, docs/lighting.md).
+// fss light estimate ENV.(exr|hdr) [-o lights.toml] [--count K] [--levels L] [--parts N]:
+// median-cut light estimation from an equirectangular HDR panorama (fss/environment.h,
+// docs/lighting.md).
 #include <iostream>
 
 #include <fmt/format.h>
@@ -28,7 +29,8 @@ void add_light_commands(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--levels", args->options.levels, "median-cut rounds (2^levels regions)")
       ->capture_default_str();
-  cmd->add_option("--samples", args->options.parts, "parts n of each light written out")
+  cmd->add_option("--parts,--samples", args->options.parts,
+                  "parts n of each light written out (--samples: older name)")
       ->capture_default_str();
   cmd->add_option("--rotation", args->options.rotation_deg,
                   "turn the panorama about +y, degrees")->capture_default_str();
@@ -38,8 +40,8 @@ void add_light_commands(CLI::App& app) {
     if (o.levels < 0 || o.levels > 16)
       throw InputError(fmt::format("--levels {}: expected 0 to 16", o.levels));
     if (o.parts < 1)
-      throw InputError(fmt::format("--samples {}: expected a positive number", o.parts));
-    if (!args->output.empty()) check_output_path(args->output, "--output");
+      throw InputError(fmt::format("--parts/--samples {}: expected a positive number of parts", o.parts));
+    if (!args->output.empty()) check_output_path(args->output, "-o");
     const LightEstimate est = estimate_lights(load_environment(args->env), o);
     const std::string text = estimate_to_toml(est, args->env, o.parts);
     if (args->output.empty())

@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "fss/error.h"
+#include "fss/version.h"
 
 namespace fss::cli {
 std::string data_dir() {
@@ -24,8 +25,13 @@ int main(int argc, char** argv) {
 
   CLI::App app{"fss: fuzzy soft shadows for augmented reality"};
   app.require_subcommand(1);
+  // The global flags are accepted before or after any subcommand, nested ones included: a
+  // subcommand hands the options it does not know on to its parent. Subcommands inherit
+  // fallthrough when they are added, so this comes before the add_*_command calls.
+  app.fallthrough();
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "log what is being done");
+  app.set_version_flag("--version", std::string("fss ") + FSS_VERSION_STRING, "print the version and exit");
   app.parse_complete_callback([&] {
     if (verbose) spdlog::set_level(spdlog::level::info);
   });

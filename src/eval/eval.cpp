@@ -217,7 +217,7 @@ void plot_quality_time(const fs::path& png, const std::string& scene, const std:
 
 void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const std::string& gl,
                    const std::map<std::string, int>& ref_samples) {
-  std::string csv = "scene,technique,samples,rmse,penumbra_rmse,max_error,ssim,gpu_ms\n";
+  std::string csv = "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms\n";
   for (auto& r : rows)
     csv += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f}\n", r.scene, r.technique, r.parts,
                        r.metrics.rmse, r.metrics.penumbra_rmse, r.metrics.max_error, r.metrics.ssim,
