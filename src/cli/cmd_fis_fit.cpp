@@ -8,7 +8,6 @@
 
 #include "cli/commands.h"
 #include "cli/render_job.h"
-#include "fss/ar/environment.h"
 #include "fss/tools/fit.h"
 #include "fss/context.h"
 #include "fss/error.h"
@@ -25,23 +24,14 @@ struct FitJob {
   int reference_samples = 0, parts = 16, max_evals = 300;
 };
 
-FitScene prepare(const std::string& file, const FitJob& job, Frame* sampled64) {
-  Scene scene = load_scene(file);
-  FitScene s;
-  s.name = scene.file.stem().string();
-  const int rs = job.reference_samples > 0 ? job.reference_samples : scene.render.reference_samples;
-  s.reference = cached_reference(scene, rs, job.cache);
-  Scene g = scene;
-  g.render.technique = "fuzzy";
-  g.render.parts = job.parts;
-  s.gpu = Renderer(prepare_scene_with_environment(g)).render();
-  if (sampled64) {
-    g.render.technique = "sampled";
-    g.render.parts = 4 * job.parts;
-    *sampled64 = Renderer(prepare_scene_with_environment(g)).render();
-  }
-  return s;
+FitSceneOptions fit_scene_options(const FitJob& job) {
+  FitSceneOptions o;
+  o.parts = job.parts;
+  if (job.reference_samples > 0) o.reference_samples = job.reference_samples;
+  o.cache = job.cache;
+  return o;
 }
+
 }  // namespace
 
 void add_fis_fit_command(CLI::App& fis) {
@@ -68,11 +58,11 @@ void add_fis_fit_command(CLI::App& fis) {
     std::vector<Frame> train64, test64;
     for (auto& f : job->train) {
       train64.emplace_back();
-      train.push_back(prepare(f, *job, &train64.back()));
+      train.push_back(make_fit_scene(f, fit_scene_options(*job), &train64.back()));
     }
     for (auto& f : job->held_out) {
       test64.emplace_back();
-      test.push_back(prepare(f, *job, &test64.back()));
+      test.push_back(make_fit_scene(f, fit_scene_options(*job), &test64.back()));
     }
     FitOptions o;
     o.max_evaluations = job->max_evals;
@@ -94,15 +84,8 @@ void add_fis_fit_command(CLI::App& fis) {
     auto report = [&](const char* set, std::vector<FitScene>& scenes, std::vector<Frame>& s64) {
       double sums[4] = {0, 0, 0, 0};
       for (std::size_t i = 0; i < scenes.size(); ++i) {
-        const int table = 129;
-        double a = fuzzy_penumbra_rmse(paper, scenes[i], table);
-        double b = fuzzy_penumbra_rmse(system, scenes[i], table);
-        // sampled:n from the same render: shadow = 1 - visibility.
-        std::vector<float> sampled(scenes[i].gpu.visibility.size());
-        for (std::size_t k = 0; k < sampled.size(); ++k)
-          sampled[k] = scenes[i].gpu.mask[k] ? 1.0f - scenes[i].gpu.visibility[k] : 0.0f;
-        double c = compare_shadow(scenes[i].reference, sampled).penumbra_rmse;
-        double d = compare_shadow(scenes[i].reference, s64[i]).penumbra_rmse;
+        const FitComparison cmp = compare_fit(paper, system, scenes[i], s64[i]);
+        const double a = cmp.start, b = cmp.fitted, c = cmp.sampled_n, d = cmp.sampled_4n;
         std::cout << fmt::format("  {:5} {:22} {:.5f}  {:.5f}  {:.5f}     {:.5f}\n", set, scenes[i].name, a, b, c, d);
         sums[0] += a; sums[1] += b; sums[2] += c; sums[3] += d;
       }

@@ -10,9 +10,12 @@
 #include <nlopt.hpp>
 #include <spdlog/spdlog.h>
 
+#include "fss/ar/environment.h"
 #include "fss/error.h"
-#include "fss/tools/eval.h"
 #include "fss/outputs/progress.h"
+#include "fss/renderer.h"
+#include "fss/scene.h"
+#include "fss/tools/eval.h"
 
 namespace fss {
 
@@ -229,6 +232,40 @@ FitResult fit_fuzzy_system(FuzzySystem& fis, const std::vector<FitScene>& train,
   r.parameters = c.best_params.empty() ? start_params : c.best_params;
   fis.set_parameters(r.parameters);
   return r;
+}
+
+FitScene make_fit_scene(const std::filesystem::path& file, const FitSceneOptions& o,
+                        Frame* sampled_4n) {
+  const Scene scene = load_scene(file);
+  FitScene s;
+  s.name = scene.file.stem().string();
+  s.reference = cached_reference(scene, o.reference_samples.value_or(scene.render.reference_samples),
+                                 o.cache);
+  Scene g = scene;
+  g.render.technique = "fuzzy";
+  g.render.parts = o.parts;
+  s.gpu = Renderer(prepare_scene_with_environment(g)).render();
+  if (sampled_4n) {
+    g.render.technique = "sampled";
+    g.render.parts = 4 * o.parts;
+    *sampled_4n = Renderer(prepare_scene_with_environment(g)).render();
+  }
+  return s;
+}
+
+FitComparison compare_fit(const FuzzySystem& start, const FuzzySystem& fitted,
+                          const FitScene& scene, const Frame& sampled_4n) {
+  const int table = 129;
+  FitComparison c;
+  c.start = fuzzy_penumbra_rmse(start, scene, table);
+  c.fitted = fuzzy_penumbra_rmse(fitted, scene, table);
+  // sampled:n from the same render: shadow = 1 - visibility.
+  std::vector<float> sampled(scene.gpu.visibility.size());
+  for (std::size_t k = 0; k < sampled.size(); ++k)
+    sampled[k] = scene.gpu.mask[k] ? 1.0f - scene.gpu.visibility[k] : 0.0f;
+  c.sampled_n = compare_shadow(scene.reference, sampled).penumbra_rmse;
+  c.sampled_4n = compare_shadow(scene.reference, sampled_4n).penumbra_rmse;
+  return c;
 }
 
 }  // namespace fss

@@ -4,6 +4,8 @@
 // visibility and distance AOVs the shadow of any candidate system is computed on the CPU
 // through the system's baked table (the GPU's own lookup), so one objective evaluation costs a
 // bake and a table lookup per penumbra pixel, never a render.
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,26 @@ struct FitScene {
   Frame reference;   // the reference render (shadow, mask)
   Frame gpu;         // the fuzzy technique's render: visibility, distance AOVs
 };
+
+// Renders a fit scene from a scene file: the reference (cached in `cache`, keyed by the scene's
+// text), the fuzzy technique's AOVs with `parts` parts and, when `sampled_4n` is given,
+// "sampled" with 4 x parts for comparison. Needs a current GL context.
+struct FitSceneOptions {
+  int parts = 16;
+  std::optional<int> reference_samples;   // unset = the scene's [render] reference_samples
+  std::filesystem::path cache = "out/fit-cache";
+};
+FitScene make_fit_scene(const std::filesystem::path& file, const FitSceneOptions& options,
+                        Frame* sampled_4n = nullptr);
+
+// Penumbra RMSE of four shadows of one fit scene against its reference: the start system and
+// the fitted one through the baked table (129^2), plain averaging of the same n maps
+// (1 - visibility) and averaging of 4n maps.
+struct FitComparison {
+  double start = 0, fitted = 0, sampled_n = 0, sampled_4n = 0;
+};
+FitComparison compare_fit(const FuzzySystem& start, const FuzzySystem& fitted,
+                          const FitScene& scene, const Frame& sampled_4n);
 
 // The shadow the system gives on the scene's pixels (0 outside the mask), baked at `table`.
 std::vector<float> fuzzy_shadow(const FuzzySystem& fis, const FitScene& scene, int table);
