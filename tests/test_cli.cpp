@@ -1,8 +1,10 @@
 // The command line as a user meets it: exit codes (0, 2 bad input, 1 failure), one clear
-// message, outputs written atomically and never clobbered by a failed run, AOV bit depths.
+// message, outputs written atomically and never clobbered by a failed run, AOV bit depths,
+// output formats by extension.
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -161,6 +163,113 @@ TEST_F(Cli, FailedRunNeverClobbersAnExistingOutput) {
   int files = 0;
   for (auto& e : std::filesystem::directory_iterator(dir_.path())) files += e.path().filename().string()[0] == '.';
   EXPECT_EQ(files, 0);
+}
+
+// The extension decides the format: .exr is float, read back by OpenCV with the values the
+// PNGs of the same render quantise.
+TEST_F(Cli, ExrOutputsAreFloatAndAgreeWithThePngs) {
+  ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);  // this process reads EXR too
+  Result r = run("render " + scene_.string() + " -o " + path("c.exr") + " --aov shadow=" +
+                 path("s.EXR") + " --aov shadow=" + path("s.png") + " --aov region=" +
+                 path("r.exr") + " --aov region=" + path("r.png"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  Result p = run("render " + scene_.string() + " -o " + path("c.png"));
+  ASSERT_EQ(p.code, 0) << p.output;
+  cv::Mat c = cv::imread(path("c.exr"), cv::IMREAD_UNCHANGED);
+  cv::Mat c8 = cv::imread(path("c.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(c.type(), CV_32FC3);
+  ASSERT_EQ(c8.type(), CV_8UC3);
+  ASSERT_EQ(c.size(), c8.size());
+  // The same scene renders the same 8-bit composite; the EXR holds its sRGB decode.
+  double worst = 0.0;
+  for (int y = 0; y < c.rows; ++y)
+    for (int x = 0; x < c.cols; ++x)
+      for (int k = 0; k < 3; ++k) {
+        const double v = c8.at<cv::Vec3b>(y, x)[k] / 255.0;
+        const double linear = v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+        worst = std::max(worst, std::abs(c.at<cv::Vec3f>(y, x)[k] - linear));
+      }
+  EXPECT_LE(worst, 1e-6);
+  cv::Mat s = cv::imread(path("s.EXR"), cv::IMREAD_UNCHANGED);
+  cv::Mat s16 = cv::imread(path("s.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(s.type(), CV_32FC1);
+  ASSERT_EQ(s16.type(), CV_16UC1);
+  double hi = 0.0;
+  for (int y = 0; y < s.rows; ++y)
+    for (int x = 0; x < s.cols; ++x) {
+      // The PNG rounds value * 65535: half a step apart at most.
+      EXPECT_NEAR(s.at<float>(y, x), s16.at<std::uint16_t>(y, x) / 65535.0, 0.5 / 65535 + 1e-7);
+      hi = std::max(hi, static_cast<double>(s.at<float>(y, x)));
+    }
+  EXPECT_GT(hi, 0.5);  // the sphere's shadow is in view
+  cv::Mat region = cv::imread(path("r.exr"), cv::IMREAD_UNCHANGED);
+  cv::Mat region8 = cv::imread(path("r.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(region.type(), CV_32FC1);
+  for (int y = 0; y < region.rows; ++y)
+    for (int x = 0; x < region.cols; ++x)
+      ASSERT_EQ(std::min(255.0f, region.at<float>(y, x) * 128), region8.at<std::uint8_t>(y, x));
+}
+
+TEST_F(Cli, OtherOutputNamesAreRefusedBeforeAnyWork) {
+  std::ofstream(path("keep.jpg")) << "precious";
+  struct Case {
+    std::string args, option, file;
+  };
+  const std::vector<Case> cases = {
+      {"render " + scene_.string() + " -o " + path("keep.jpg"), "-o", "keep.jpg"},
+      {"render " + scene_.string() + " -o " + path("x.jpg"), "-o", "x.jpg"},
+      {"render " + scene_.string() + " -o " + path("noext"), "-o", "noext"},
+      {"render " + scene_.string() + " -o " + path("c.png") + " --aov shadow=" + path("s.jpg"),
+       "--aov shadow", "s.jpg"},
+      {"render " + scene_.string() + " -o " + path("c.png") + " --aov shadow=" + path("keep.jpg"),
+       "--aov shadow", "keep.jpg"},
+      {"render " + scene_.string() + " --technique reference -o " + path("c.tif"), "-o", "c.tif"},
+      {"demo -o " + path("newfolder/demo.jpg"), "-o", "demo.jpg"},
+      {"ar " + std::string(FSS_SOURCE_DIR) + "/scenes/ar/bunny_left01.toml -o " + path("ar.jpg"),
+       "-o", "ar.jpg"},
+  };
+  for (const auto& c : cases) {
+    Result r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.option + " "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(c.file), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(".png or .exr"), std::string::npos) << r.output;
+  }
+  // Nothing written, nothing clobbered, no folder made, no temporary left.
+  std::ifstream in(path("keep.jpg"));
+  std::string content;
+  in >> content;
+  EXPECT_EQ(content, "precious");
+  int files = 0;
+  for ([[maybe_unused]] auto& e : std::filesystem::directory_iterator(dir_.path())) ++files;
+  EXPECT_EQ(files, 2);  // scene.toml and keep.jpg
+}
+
+TEST_F(Cli, RenderRefusesAnArSceneAndPointsAtFssAr) {
+  std::ofstream(path("ar.toml")) << kScene << "\n[ar]\nimage = \"photo.jpg\"\n";
+  std::ofstream(path("photo.jpg")) << "not read";
+  Result r = run("render " + path("ar.toml") + " -o " + path("ar.png"));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("ar.toml"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[ar]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fss ar"), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(path("ar.png")));
+}
+
+// EXR needs OpenCV's OpenEXR codec; switched off by the user, the write fails as a runtime
+// error naming the file, and nothing is written.
+TEST_F(Cli, ExrWithTheCodecSwitchedOffIsExitOneAndNothingWritten) {
+  const char* before = std::getenv("OPENCV_IO_ENABLE_OPENEXR");
+  const std::string saved = before ? before : "";
+  ::setenv("OPENCV_IO_ENABLE_OPENEXR", "0", 1);
+  Result r = run("render " + scene_.string() + " -o " + path("c.exr"));
+  if (before) ::setenv("OPENCV_IO_ENABLE_OPENEXR", saved.c_str(), 1);
+  else ::unsetenv("OPENCV_IO_ENABLE_OPENEXR");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("c.exr"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("OPENCV_IO_ENABLE_OPENEXR"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(path("c.exr")));
 }
 
 // No GL: glvnd pointed at no EGL vendor. One line naming the problem, exit 1, no output.

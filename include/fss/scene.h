@@ -186,6 +186,7 @@ struct ArOptions {
   int lost_frames = 15;            // video: frames the last pose is kept once the target is lost
   float margin = 0.025f;           // receiver extent beyond the target's outer points, metres
   bool undistort = true;           // undistort the photo with the calibration's coefficients
+  bool present = false;            // the file has an [ar] table (fss render refuses such a scene)
 };
 
 struct Scene {

@@ -14,6 +14,7 @@
 #include "cli/render_job.h"
 #include "fss/ar/ar.h"
 #include "fss/error.h"
+#include "fss/outputs/outputs.h"
 
 namespace fss::cli {
 namespace {
@@ -84,8 +85,7 @@ void run(const ArArgs& a) {
   const bool video = !ar.video.empty();
   if (video && fs::path(a.output).extension() != ".mp4")
     throw InputError(fmt::format("-o {}: a video is written as MP4, expected a .mp4 name", a.output));
-  if (!video && !ar.image.empty() && fs::path(a.output).extension() != ".png")
-    throw InputError(fmt::format("-o {}: a photo is written as PNG, expected a .png name", a.output));
+  if (!video && !ar.image.empty()) check_output_name("-o", a.output, OutputKind::Composite);
 
   const bool tty = ::isatty(STDERR_FILENO);
   job.stop = &g_stop;
@@ -126,7 +126,7 @@ void add_ar_command(CLI::App& app) {
             "target (docs/ar.md)");
   cmd->add_option("scene", a->scene,
                   "scene file with an [ar] table (docs/ar.md)");
-  cmd->add_option("-o,--output", a->output, "PNG (photo) or MP4 (video) to write");
+  cmd->add_option("-o,--output", a->output, "PNG or EXR (photo) or MP4 (video) to write");
   cmd->add_option("--image", a->image, "photo: overrides [ar] image");
   cmd->add_option("--video", a->video, "video: overrides [ar] video");
   cmd->add_option("--intrinsics", a->intrinsics, "OpenCV calibration file: overrides [ar] intrinsics");

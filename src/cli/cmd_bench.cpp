@@ -1,10 +1,9 @@
 // fss bench: the paper's Table 1 (FPS per model at 1280x720 with 16 light parts) for the
 // hard, sampled and fuzzy techniques; prints a table and writes bench.csv and bench.md.
-#include <unistd.h>
-
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -14,6 +13,7 @@
 #include "fss/context.h"
 #include "fss/error.h"
 #include "fss/io.h"
+#include "fss/outputs/progress.h"
 
 namespace fss::cli {
 
@@ -33,15 +33,6 @@ std::vector<std::string> split_commas(const std::string& s) {
     start = end + 1;
   }
   return out;
-}
-
-// One line on stderr, redrawn in place: [#####.....] 12/45 Bunny fuzzy.
-void draw_progress(int done, int total, const std::string& what) {
-  constexpr int kWidth = 30;
-  const int filled = total > 0 ? done * kWidth / total : kWidth;
-  std::cerr << fmt::format("\r[{}{}] {:>4}/{} {:<32}", std::string(filled, '#'),
-                           std::string(kWidth - filled, '.'), done, total, what.substr(0, 32))
-            << std::flush;
 }
 
 }  // namespace
@@ -85,9 +76,20 @@ void add_bench_command(CLI::App& app) {
 
     HeadlessContext context;
     spdlog::info("GL: {}", context.description());
-    const bool tty = isatty(STDERR_FILENO) != 0;
-    BenchReport rep = run_bench(o, tty ? BenchProgress(draw_progress) : BenchProgress{});
-    if (tty) std::cerr << "\n";
+    // One bar over every frame of every model and technique, labelled with the current one;
+    // run_bench reports the total with its first call.
+    std::optional<ProgressBar> bar;
+    int shown = 0;
+    BenchReport rep = run_bench(o, [&](int done, int total, const std::string& what) {
+      if (!bar) bar.emplace("bench", static_cast<std::size_t>(total));
+      bar->set_label("bench " + what);
+      if (done > shown) bar->advance(static_cast<std::size_t>(done - shown));
+      shown = std::max(shown, done);
+    });
+    if (bar) {
+      bar->set_label("bench");
+      bar->finish();
+    }
     rep.command = fmt::format(
         "fss bench --width {} --height {} --parts {} --frames {} --warmup {} --techniques {} "
         "--scale-counts {}{}",

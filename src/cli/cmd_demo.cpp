@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "cli/render_job.h"
+#include "fss/outputs/outputs.h"
 #include "fss/scene.h"
 
 namespace fss::cli {
@@ -74,10 +75,11 @@ void add_demo_command(CLI::App& app) {
   auto job = std::make_shared<RenderJob>();
   job->output = "out/demo.png";
   CLI::App* cmd = app.add_subcommand("demo", "render the default demo (bunny on a photo)");
-  cmd->add_option("-o,--output", job->output, "composite PNG to write")->capture_default_str();
+  cmd->add_option("-o,--output", job->output, "composite to write: .png (8-bit sRGB) or .exr (linear float)")->capture_default_str();
   cmd->add_flag("--stats", job->print_stats, "print GPU pass times and memory");
   cmd->callback([job] {
     std::filesystem::path out(job->output);
+    check_output_name("-o", out, OutputKind::Composite);  // before its folder is made
     if (!out.parent_path().empty()) std::filesystem::create_directories(out.parent_path());
     job->scene = demo_scene(data_dir());
     run_render_job(*job);

@@ -1,4 +1,4 @@
-// fss render SCENE -o OUT.png [--aov NAME=FILE]... [--technique T] [--parts N] [--stats]
+// fss render SCENE -o OUT.png|OUT.exr [--aov NAME=FILE]... [--technique T] [--parts N] [--stats]
 #include <fmt/format.h>
 
 #include "cli/commands.h"
@@ -10,12 +10,12 @@ namespace fss::cli {
 void add_render_command(CLI::App& app) {
   auto job = std::make_shared<RenderJob>();
   auto aovs = std::make_shared<std::vector<std::string>>();
-  CLI::App* cmd = app.add_subcommand("render", "render a scene file to a PNG composite and AOVs");
+  CLI::App* cmd = app.add_subcommand("render", "render a scene file to a composite and AOVs (PNG or EXR, by extension)");
   cmd->add_option("scene", job->scene_file, "scene file (TOML, see docs/scene-format.md)")->required();
-  cmd->add_option("-o,--output", job->output, "composite PNG to write")->required();
+  cmd->add_option("-o,--output", job->output, "composite to write: .png (8-bit sRGB) or .exr (linear float RGB)")->required();
   cmd->add_option("--aov", *aovs,
-                  "NAME=FILE: also write an output variable (shadow, visibility, distance: "
-                  "16-bit grey; region, mask: 8-bit)");
+                  "NAME=FILE: also write an output variable (shadow, visibility, distance, "
+                  "region, mask); FILE .png (16-bit grey; region, mask 8-bit) or .exr (float)");
   cmd->add_option("--technique", job->technique, "override [render] technique");
   auto* parts = cmd->add_option("--parts,--samples", job->parts,
                                 "override every light's number of parts n (--samples: older name)");

@@ -31,25 +31,35 @@ void check_output_path(const std::string& path, const std::string& what) {
 void run_render_job(const RenderJob& job) {
   // Every argument is checked before the (slow) GL work, so bad input never costs a render.
   check_output_path(job.output, "-o");
+  check_output_name("-o", job.output, OutputKind::Composite);
   const auto& names = aov_names();
   for (const auto& [name, file] : job.aovs) {
     if (std::find(names.begin(), names.end(), name) == names.end())
       throw InputError(fmt::format("--aov {}={}: unknown AOV '{}', expected one of {}", name, file,
                                    name, fmt::join(names, ", ")));
     check_output_path(file, "--aov " + name);
+    check_output_name("--aov " + name, file, OutputKind::Aov);
   }
-  if (!job.technique.empty() && !is_technique(job.technique))
-    throw InputError(fmt::format("--technique {}: expected one of {}", job.technique,
+  // "reference" is the CPU ray tracer below, whether or not the GPU registry lists it.
+  if (!job.technique.empty() && job.technique != "reference" && !is_technique(job.technique))
+    throw InputError(fmt::format("--technique {}: expected one of {} or reference", job.technique,
                                  fmt::join(technique_names(), ", ")));
 
   Scene scene = job.scene ? *job.scene : load_scene(job.scene_file);
+  // [ar] places the scene on a tracked photo or video, which only `fss ar` does; rendering it
+  // here from [camera] alone would silently give a different picture.
+  if (scene.ar.present)
+    throw InputError(fmt::format(
+        "{}: the scene has an [ar] table, which fss render does not use; composite it over its "
+        "photo or video with `fss ar {} -o OUT`, or remove [ar] to render it from [camera]",
+        scene.file.string(), scene.file.string()));
   if (!job.technique.empty()) scene.render.technique = job.technique;
   if (job.parts > 0) scene.render.parts = job.parts;
 
   if (scene.render.technique == "reference") {
-    // The CPU ray tracer: no GL, same outputs.
+    // The CPU ray tracer: no GL, same outputs; its progress bar shows on a terminal.
     auto t0 = std::chrono::steady_clock::now();
-    Frame frame = render_reference(scene);
+    Frame frame = render_reference(scene, ReferenceOptions{.progress = true});
     write_composite(frame, job.output);
     for (const auto& [name, file] : job.aovs) write_aov(frame, name, file);
     std::cout << job.output << "\n";

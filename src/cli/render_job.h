@@ -13,8 +13,8 @@ namespace fss::cli {
 struct RenderJob {
   std::string scene_file;             // TOML file; empty when `scene` is given directly
   std::optional<Scene> scene;         // used instead of scene_file when set
-  std::string output;                 // composite PNG
-  std::vector<std::pair<std::string, std::string>> aovs;  // name, file
+  std::string output;                 // composite, .png or .exr (fss/outputs/outputs.h)
+  std::vector<std::pair<std::string, std::string>> aovs;  // name, file (.png or .exr)
   std::string technique;              // override, empty = the scene's
   int parts = 0;                      // light parts n, override when > 0
   bool print_stats = false;

@@ -225,7 +225,7 @@ Frame render_reference(const PreparedScene& prepared, const ReferenceOptions& op
             f.composite.begin());
 
   ProgressBar progress(fmt::format("reference {} ({} rays/light)", scene.file.filename().string(), samples),
-                       static_cast<std::size_t>(H));
+                       static_cast<std::size_t>(H), options.progress);
   tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
     RTCIntersectContext ctx;
     for (int y = rows.begin(); y < rows.end(); ++y) {

@@ -353,7 +353,7 @@ class SceneReader {
     if (auto* t = root["background"].as_table()) scene.background = read_background(*t);
     if (auto* t = root["receiver"].as_table()) scene.receiver = read_receiver(*t);
     if (auto* t = root["environment"].as_table()) scene.environment = read_environment(*t);
-    if (auto* t = root["ar"].as_table()) scene.ar = read_ar(*t);
+    if (auto* t = root["ar"].as_table()) { scene.ar = read_ar(*t); scene.ar.present = true; }
     if (auto* a = root["object"].as_array()) {
       for (std::size_t i = 0; i < a->size(); ++i)
         scene.objects.push_back(read_object(*a->get(i)->as_table(), i));
