@@ -4,6 +4,7 @@
 // choice of format from a file name, are the outputs layer's (fss/outputs/outputs.h).
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace fss {
@@ -17,6 +18,9 @@ struct Image {
 // A JPEG or PNG photograph as RGB8 (sRGB as stored). Throws InputError naming the file when it
 // cannot be read.
 Image read_rgb_image(const std::filesystem::path& file);
+// An image file's bytes (PNG, JPEG, or anything else stb_image decodes) as RGB8, as stored.
+// Throws InputError starting with `name` when the bytes are not an image it can decode.
+Image decode_rgb_image(const void* bytes, std::size_t size, const std::string& name);
 
 // A single-channel 8- or 16-bit image (a depth or disparity map) as the stored integers.
 struct GreyImage {

@@ -2,9 +2,12 @@
 // Triangle meshes: loading through Assimp and the built-in primitives.
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
+
+#include "fss/image.h"
 
 namespace fss {
 
@@ -12,6 +15,9 @@ struct Mesh {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;      // one per position, unit length
   std::vector<std::uint32_t> indices;  // three per triangle, counter-clockwise = front
+  // Texture coordinates, empty or one per position: u to the image's right, v up from its
+  // bottom row (Assimp's and OpenGL's convention; glTF's top-left origin is flipped on load).
+  std::vector<glm::vec2> uvs;
 
   std::size_t triangle_count() const { return indices.size() / 3; }
   // Axis-aligned bounds; both zero for an empty mesh.
@@ -21,9 +27,45 @@ struct Mesh {
   void transform(const glm::mat4& m);
 };
 
-// Loads OBJ, PLY, OFF, STL, glTF/GLB (anything Assimp reads), triangulated, with smooth
-// normals generated where the file has none. All meshes of the file are merged.
-// Throws InputError naming the file when it is missing, unreadable or has no triangles.
+// Area-weighted vertex normals from the triangles (the cross product's length is twice the
+// area); `fallback` where no triangle with an area touches a vertex. The one vertex-normal
+// computation of fss: the loader's repair, the depth receiver and the benchmark models use it.
+std::vector<glm::vec3> area_weighted_normals(const Mesh& mesh,
+                                             const glm::vec3& fallback = {0.0f, 1.0f, 0.0f});
+// mesh.normals = area_weighted_normals(mesh).
+void compute_vertex_normals(Mesh& mesh);
+
+// The base colour of a part of a model (glTF 2.0 pbrMetallicRoughness, section 3.9.2: the
+// albedo is baseColorFactor times the sRGB-decoded baseColorTexture; other formats: the
+// diffuse colour and diffuse texture). Alpha, metallic and roughness are not used.
+struct Material {
+  glm::vec3 base_color{1.0f};            // linear RGB factor
+  std::shared_ptr<const Image> texture;  // sRGB RGB8, top row first; null = none
+  // False for the importer's stand-in where the file assigns no material (Assimp's
+  // DefaultMaterial, the glTF default material): the scene's colour applies then.
+  bool from_file = false;
+};
+
+// A model as the file has it: one part per material, each with its own mesh (positions,
+// normals and, when the file has them, texture coordinates of channel 0).
+struct ModelPart {
+  Mesh mesh;
+  Material material;
+};
+struct Model {
+  std::vector<ModelPart> parts;
+};
+
+// Loads OBJ, PLY, OFF, STL, glTF/GLB (anything Assimp reads), triangulated. Normals the file
+// has are kept as written; where it has none they are generated smooth across edges whose
+// faces meet at less than 80 degrees and split (faceted) at sharper ones, so a box stays a
+// box and a scanned model stays smooth (positions within 1e-6 of the model's size count as one
+// for this). Vertices are welded only where position, normal and
+// texture coordinates all agree. Base colour textures are read from files beside the model or
+// from the file itself (glTF data URIs, GLB buffers). Throws InputError naming the file when
+// it is missing, unreadable, has no triangles, or a texture cannot be read.
+Model load_model(const std::filesystem::path& file);
+// load_model with all parts merged into one mesh and the materials dropped.
 Mesh load_mesh(const std::filesystem::path& file);
 
 // UV sphere around the origin; `segments` around the equator and segments/2 rings.

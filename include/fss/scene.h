@@ -3,12 +3,14 @@
 // A TOML scene file (docs/scene-format.md) maps onto these one to one.
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "fss/image.h"
 #include "fss/mesh.h"
 #include "fss/parameters.h"
 
@@ -128,7 +130,11 @@ struct Object {
   // When set: scale the mesh so that its extent along the receiver normal is this height and
   // stand it on the receiver, its footprint centred under `position`.
   std::optional<float> fit_height;
-  glm::vec3 color{0.8f, 0.8f, 0.8f};     // albedo, sRGB in [0, 1]
+  // Albedo, sRGB in [0, 1]. A mesh file's own materials (base colour factor and texture,
+  // fss::Material) apply where the file has them and `color` is not set; a set `color`
+  // replaces every material's factor and still multiplies its texture.
+  glm::vec3 color{0.8f, 0.8f, 0.8f};
+  bool color_set = false;                // `color` was given (scene file: the key is present)
   bool cast_shadows = true;
 };
 
@@ -208,12 +214,15 @@ Scene load_scene(const std::filesystem::path& file);
 Scene parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base_dir);
 
-// The scene's geometry in world space, ready to draw: one entry per object with its mesh and
-// model matrix applied (fit_height resolved). Throws InputError for unreadable meshes.
+// The scene's geometry in world space, ready to draw: one entry per object and material part
+// of its mesh file (fss::Model), model matrix applied (fit_height resolved). Throws
+// InputError for unreadable meshes and textures.
 struct SceneGeometry {
   struct Item {
-    Mesh mesh;               // world-space positions and normals
-    glm::vec3 color;         // linear albedo
+    Mesh mesh;               // world-space positions and normals (and the file's uvs)
+    glm::vec3 color;         // linear albedo, or the factor the texture is multiplied by
+    // Base colour texture, sRGB RGB8 top row first, looked up at mesh.uvs; null = none.
+    std::shared_ptr<const Image> texture;
     bool cast_shadows = true;
   };
   std::vector<Item> items;

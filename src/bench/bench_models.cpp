@@ -31,24 +31,6 @@ const std::vector<BenchModelSpec>& paper_models() {
   return models;
 }
 
-void compute_vertex_normals(Mesh& mesh) {
-  std::vector<glm::vec3> n(mesh.positions.size(), glm::vec3(0.0f));
-  for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-    const auto a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-    // The cross product's length is twice the area: area weighting for free.
-    const glm::vec3 f = glm::cross(mesh.positions[b] - mesh.positions[a],
-                                   mesh.positions[c] - mesh.positions[a]);
-    n[a] += f;
-    n[b] += f;
-    n[c] += f;
-  }
-  for (auto& v : n) {
-    const float len = glm::length(v);
-    v = len > 0.0f && std::isfinite(len) ? v / len : glm::vec3(0.0f, 1.0f, 0.0f);
-  }
-  mesh.normals = std::move(n);
-}
-
 namespace {
 
 // Drops vertices no triangle uses and renumbers the rest in first-use order.

@@ -2,6 +2,8 @@
 // libstb-dev), so that the renderer needs no image library beyond them.
 #include "fss/image.h"
 
+#include <limits>
+
 #include <fmt/format.h>
 
 #define STB_IMAGE_IMPLEMENTATION
@@ -23,6 +25,16 @@ void check_file(const std::filesystem::path& file, const char* what) {
   if (file.empty() || !std::filesystem::is_regular_file(file, ec))
     throw InputError(fmt::format("{}: {} not found", file.string(), what));
 }
+// stb's w x h RGB8 pixels into an Image; frees them.
+Image take_rgb(std::uint8_t* data, int w, int h) {
+  Image img;
+  img.width = w;
+  img.height = h;
+  img.channels = 3;
+  img.pixels.assign(data, data + static_cast<std::size_t>(w) * h * 3);
+  stbi_image_free(data);
+  return img;
+}
 }  // namespace
 
 Image read_rgb_image(const std::filesystem::path& file) {
@@ -32,13 +44,22 @@ Image read_rgb_image(const std::filesystem::path& file) {
   if (!data)
     throw InputError(fmt::format("{}: cannot read image ({}; expected a JPEG or PNG photograph)",
                                  file.string(), stbi_failure_reason()));
-  Image img;
-  img.width = w;
-  img.height = h;
-  img.channels = 3;
-  img.pixels.assign(data, data + static_cast<std::size_t>(w) * h * 3);
-  stbi_image_free(data);
-  return img;
+  return take_rgb(data, w, h);
+}
+
+Image decode_rgb_image(const void* bytes, std::size_t size, const std::string& name) {
+  int w = 0, h = 0, c = 0;
+  std::uint8_t* data = nullptr;
+  const char* reason = size == 0 ? "no bytes" : nullptr;
+  if (size > static_cast<std::size_t>(std::numeric_limits<int>::max())) reason = "too large";
+  if (!reason) {
+    data = stbi_load_from_memory(static_cast<const stbi_uc*>(bytes), static_cast<int>(size), &w,
+                                 &h, &c, 3);
+    if (!data) reason = stbi_failure_reason() ? stbi_failure_reason() : "unknown format";
+  }
+  if (!data)
+    throw InputError(fmt::format("{}: cannot decode image ({}; expected PNG or JPEG data)", name, reason));
+  return take_rgb(data, w, h);
 }
 
 GreyImage read_grey_image(const std::filesystem::path& file) {

@@ -75,16 +75,14 @@ Mesh depth_mesh(const DepthImage& depth, const glm::vec4& k, int stride, float m
         valid[idx] = 1;
       }
     }
-  std::vector<glm::vec3> acc(m.positions.size(), glm::vec3(0.0f));
   auto add = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
     if (!valid[a] || !valid[b] || !valid[c]) return;
     const glm::vec3 &pa = m.positions[a], &pb = m.positions[b], &pc = m.positions[c];
     const float zmin = std::min({pa.z, pb.z, pc.z}), zmax = std::max({pa.z, pb.z, pc.z});
     if (max_jump > 0.0f && zmax - zmin > max_jump * zmin) return;
-    glm::vec3 n = glm::cross(pb - pa, pc - pa);
-    if (glm::dot(n, pa) > 0.0f) { std::swap(b, c); n = -n; }  // face the camera at the origin
+    // Face the camera at the origin.
+    if (glm::dot(glm::cross(pb - pa, pc - pa), pa) > 0.0f) std::swap(b, c);
     m.indices.insert(m.indices.end(), {a, b, c});
-    acc[a] += n; acc[b] += n; acc[c] += n;  // area-weighted vertex normals
   };
   for (int j = 0; j + 1 < gh; ++j)
     for (int i = 0; i + 1 < gw; ++i) {
@@ -92,9 +90,8 @@ Mesh depth_mesh(const DepthImage& depth, const glm::vec4& k, int stride, float m
       add(a, b, c);
       add(b, d, c);
     }
-  m.normals.resize(m.positions.size());
-  for (std::size_t i = 0; i < acc.size(); ++i)
-    m.normals[i] = glm::length(acc[i]) > 0.0f ? glm::normalize(acc[i]) : glm::vec3(0, 0, -1);
+  // Pixels without a triangle (unknown depth) face the camera at the origin.
+  m.normals = area_weighted_normals(m, glm::vec3(0.0f, 0.0f, -1.0f));
   return m;
 }
 

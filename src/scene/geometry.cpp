@@ -18,30 +18,24 @@ float srgb_to_linear(float c) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
-Mesh object_space_mesh(const Object& o, std::map<std::filesystem::path, Mesh>& cache) {
+// The object's parts in object space: a mesh file's material parts, or one primitive with no
+// material of its own.
+Model object_space_model(const Object& o, std::map<std::filesystem::path, Model>& cache) {
+  Mesh m;
   switch (o.shape) {
     case Object::Shape::Mesh: {
       auto it = cache.find(o.mesh);
-      if (it == cache.end()) it = cache.emplace(o.mesh, load_mesh(o.mesh)).first;
+      if (it == cache.end()) it = cache.emplace(o.mesh, load_model(o.mesh)).first;
       return it->second;
     }
-    case Object::Shape::Sphere: {
-      Mesh m = make_sphere(o.radius);
-      m.transform(glm::translate(glm::mat4(1.0f), o.center));
-      return m;
-    }
-    case Object::Shape::Box: {
-      Mesh m = make_box(o.size);
-      m.transform(glm::translate(glm::mat4(1.0f), o.center));
-      return m;
-    }
-    case Object::Shape::Plane: {
-      Mesh m = make_plane(o.size.x, o.size.z);
-      m.transform(glm::translate(glm::mat4(1.0f), o.center));
-      return m;
-    }
+    case Object::Shape::Sphere: m = make_sphere(o.radius); break;
+    case Object::Shape::Box: m = make_box(o.size); break;
+    case Object::Shape::Plane: m = make_plane(o.size.x, o.size.z); break;
   }
-  return {};
+  m.transform(glm::translate(glm::mat4(1.0f), o.center));
+  Model model;
+  model.parts.push_back({std::move(m), Material{}});
+  return model;
 }
 
 // R = Rz * Ry * Rx: X is applied first.
@@ -58,19 +52,20 @@ glm::mat4 rotation(const glm::vec3& degrees) {
 // t = t_perp + alpha n: the lowest point lands on the plane when alpha = d0 - s min(n.Rp), and
 // the bbox centre c of Rp projects onto the projection of `position` when
 // t_perp = position_perp - s c_perp (perp: the component orthogonal to n).
-glm::mat4 fit_to_receiver(const Mesh& mesh, const glm::mat4& rot, const Object& o,
+glm::mat4 fit_to_receiver(const Model& model, const glm::mat4& rot, const Object& o,
                           const Scene& scene, std::size_t index) {
   const Receiver& receiver = scene.receiver;
   const glm::vec3 n = glm::normalize(receiver.normal);
   float lo = std::numeric_limits<float>::max(), hi = std::numeric_limits<float>::lowest();
   glm::vec3 bmin(std::numeric_limits<float>::max()), bmax(std::numeric_limits<float>::lowest());
-  for (const auto& p : mesh.positions) {
-    const glm::vec3 q = glm::vec3(rot * glm::vec4(p, 1.0f));
-    lo = std::min(lo, glm::dot(q, n));
-    hi = std::max(hi, glm::dot(q, n));
-    bmin = glm::min(bmin, q);
-    bmax = glm::max(bmax, q);
-  }
+  for (const auto& part : model.parts)
+    for (const auto& p : part.mesh.positions) {
+      const glm::vec3 q = glm::vec3(rot * glm::vec4(p, 1.0f));
+      lo = std::min(lo, glm::dot(q, n));
+      hi = std::max(hi, glm::dot(q, n));
+      bmin = glm::min(bmin, q);
+      bmax = glm::max(bmax, q);
+    }
   const float extent = hi - lo;
   if (!(extent > 1e-9f * std::max(1.0f, glm::length(bmax - bmin))))
     throw InputError(fmt::format(
@@ -89,24 +84,31 @@ glm::mat4 fit_to_receiver(const Mesh& mesh, const glm::mat4& rot, const Object& 
 
 SceneGeometry build_geometry(const Scene& scene) {
   SceneGeometry g;
-  std::map<std::filesystem::path, Mesh> cache;
+  std::map<std::filesystem::path, Model> cache;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const Object& o = scene.objects[i];
-    SceneGeometry::Item item;
-    item.mesh = object_space_mesh(o, cache);
+    Model model = object_space_model(o, cache);
     const glm::mat4 rot = rotation(o.rotation_deg);
-    glm::mat4 model;
+    glm::mat4 matrix;
     if (o.fit_height) {
-      model = fit_to_receiver(item.mesh, rot, o, scene, i);
+      matrix = fit_to_receiver(model, rot, o, scene, i);
     } else {
-      model = glm::translate(glm::mat4(1.0f), o.position) * rot *
-              glm::scale(glm::mat4(1.0f), glm::vec3(o.scale));
+      matrix = glm::translate(glm::mat4(1.0f), o.position) * rot *
+               glm::scale(glm::mat4(1.0f), glm::vec3(o.scale));
     }
-    item.mesh.transform(model);
-    item.color = glm::vec3(srgb_to_linear(o.color.r), srgb_to_linear(o.color.g),
-                           srgb_to_linear(o.color.b));
-    item.cast_shadows = o.cast_shadows;
-    g.items.push_back(std::move(item));
+    const glm::vec3 color(srgb_to_linear(o.color.r), srgb_to_linear(o.color.g),
+                          srgb_to_linear(o.color.b));
+    for (auto& part : model.parts) {
+      SceneGeometry::Item item;
+      item.mesh = std::move(part.mesh);
+      item.mesh.transform(matrix);
+      // A colour the scene sets wins over the file's factor; the texture is kept either way
+      // (the factor multiplies it, glTF 2.0 3.9.2). Parts without a material take the colour.
+      item.color = part.material.from_file && !o.color_set ? part.material.base_color : color;
+      item.texture = std::move(part.material.texture);
+      item.cast_shadows = o.cast_shadows;
+      g.items.push_back(std::move(item));
+    }
   }
 
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());

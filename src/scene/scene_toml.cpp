@@ -632,7 +632,7 @@ class SceneReader {
     r.vec<3>("rotation_deg", o.rotation_deg);
     r.number("scale", o.scale, kPositive);
     r.number("fit_height", o.fit_height, kPositive);
-    r.vec<3>("color", o.color, kUnit);
+    o.color_set = r.vec<3>("color", o.color, kUnit);
     r.boolean("cast_shadows", o.cast_shadows);
     return o;
   }

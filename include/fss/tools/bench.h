@@ -33,8 +33,6 @@ Mesh weld_positions(const Mesh& mesh);
 // Midpoint subdivision: every triangle becomes four, edge midpoints shared between
 // neighbours (no cracks). The surface keeps its shape (flat facets); normals are recomputed.
 Mesh subdivide_midpoint(const Mesh& mesh);
-// Area-weighted vertex normals from the faces.
-void compute_vertex_normals(Mesh& mesh);
 
 struct ResizeReport {
   std::size_t source_triangles = 0;
