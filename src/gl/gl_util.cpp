@@ -1,5 +1,6 @@
 #include "gl/gl_util.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -77,12 +78,15 @@ Program make_program(const std::vector<ShaderStage>& stages, const std::string& 
 
 GpuMesh upload_mesh(const Mesh& mesh) {
   GpuMesh g;
+  constexpr int kFloats = 8;
+  const bool uvs = mesh.uvs.size() == mesh.positions.size();
   std::vector<float> interleaved;
-  interleaved.reserve(mesh.positions.size() * 6);
+  interleaved.reserve(mesh.positions.size() * kFloats);
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
     const auto& p = mesh.positions[i];
     const auto& n = mesh.normals[i];
-    interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z});
+    const glm::vec2 t = uvs ? mesh.uvs[i] : glm::vec2(0.0f);
+    interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z, t.x, t.y});
   }
   GLuint ids[2];
   glCreateBuffers(2, ids);
@@ -93,16 +97,41 @@ GpuMesh upload_mesh(const Mesh& mesh) {
   GLuint vao;
   glCreateVertexArrays(1, &vao);
   g.vao = VertexArray(vao);
-  glVertexArrayVertexBuffer(vao, 0, ids[0], 0, 6 * sizeof(float));
+  glVertexArrayVertexBuffer(vao, 0, ids[0], 0, kFloats * sizeof(float));
   glVertexArrayElementBuffer(vao, ids[1]);
-  glEnableVertexArrayAttrib(vao, 0);
-  glEnableVertexArrayAttrib(vao, 1);
-  glVertexArrayAttribFormat(vao, 0, 3, GL_FLOAT, GL_FALSE, 0);
-  glVertexArrayAttribFormat(vao, 1, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float));
-  glVertexArrayAttribBinding(vao, 0, 0);
-  glVertexArrayAttribBinding(vao, 1, 0);
+  const GLint sizes[3] = {3, 3, 2};
+  const GLuint offsets[3] = {0, 3, 6};
+  for (GLuint a = 0; a < 3; ++a) {
+    glEnableVertexArrayAttrib(vao, a);
+    glVertexArrayAttribFormat(vao, a, sizes[a], GL_FLOAT, GL_FALSE, offsets[a] * sizeof(float));
+    glVertexArrayAttribBinding(vao, a, 0);
+  }
   g.index_count = static_cast<GLsizei>(mesh.indices.size());
   return g;
+}
+
+Texture upload_srgb_texture(const Image& image) {
+  const int w = image.width, h = image.height, c = image.channels;
+  std::vector<std::uint8_t> rows(static_cast<std::size_t>(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int k = 0; k < 3; ++k)
+        rows[(static_cast<std::size_t>(y) * w + x) * 3 + k] =
+            image.pixels[(static_cast<std::size_t>(h - 1 - y) * w + x) * c + std::min(k, c - 1)];
+  int levels = 1;
+  while ((std::max(w, h) >> levels) > 0) ++levels;
+  GLuint id;
+  glCreateTextures(GL_TEXTURE_2D, 1, &id);
+  Texture t(id);
+  glTextureStorage2D(id, levels, GL_SRGB8, w, h);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage2D(id, 0, 0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
+  glGenerateTextureMipmap(id);
+  glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  return t;
 }
 
 GpuTimer::GpuTimer() {

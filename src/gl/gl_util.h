@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "fss/image.h"
 #include "fss/mesh.h"
 
 namespace fss::gl {
@@ -58,7 +59,8 @@ struct ShaderStage {
 // Compiles and links; throws RuntimeError with the driver's log and the file names.
 Program make_program(const std::vector<ShaderStage>& stages, const std::string& preamble = "");
 
-// Interleaved position+normal vertex buffer and index buffer of a mesh.
+// Interleaved position+normal+uv vertex buffer (attributes 0, 1, 2; uv zero where the mesh has
+// none) and index buffer of a mesh.
 struct GpuMesh {
   VertexArray vao;
   Buffer vertices;
@@ -66,6 +68,11 @@ struct GpuMesh {
   GLsizei index_count = 0;
 };
 GpuMesh upload_mesh(const Mesh& mesh);
+
+// An sRGB colour texture (SRGB8, so that sampling returns linear values) from RGB8 pixels
+// stored top row first, flipped so that t = 0 is the bottom row (Mesh::uvs' convention);
+// mipmapped, trilinear, repeating (glTF's default sampler).
+Texture upload_srgb_texture(const Image& image);
 
 // GPU timestamp query pairs kept in a ring so that reading a result never stalls the frame
 // that is being issued (results arrive a few frames late).

@@ -17,6 +17,7 @@
 
 #include "fss/ar/environment.h"
 #include "fss/error.h"
+#include "fss/image.h"
 #include "fss/lights.h"
 #include "fss/outputs/progress.h"
 
@@ -65,10 +66,30 @@ RTCRayHit make_ray(const glm::vec3& o, const glm::vec3& d, float tfar) {
 
 struct Geometry {
   std::vector<glm::vec3> positions, normals;
+  std::vector<glm::vec2> uvs;
   std::vector<std::uint32_t> indices;
   glm::vec3 albedo{0.0f};
+  const Image* texture = nullptr;  // base colour, sRGB; multiplies albedo
   bool receiver = false;
 };
+
+// The base colour texture at `uv` as the rasteriser samples it (gl::upload_srgb_texture):
+// GL_LINEAR on an SRGB8 texture, i.e. texels decoded to linear before the bilinear blend,
+// repeating, v = 0 at the image's bottom row; the full-resolution level only (no mipmaps).
+glm::vec3 sample_base_color(const Image& img, const glm::vec2& uv) {
+  const int W = img.width, H = img.height;
+  const float x = uv.x * W - 0.5f, y = uv.y * H - 0.5f;
+  const float x0 = std::floor(x), y0 = std::floor(y);
+  const float ax = x - x0, ay = y - y0;
+  auto texel = [&](float fi, float fj) {
+    const int i = ((static_cast<int>(fi) % W) + W) % W, j = ((static_cast<int>(fj) % H) + H) % H;
+    const std::uint8_t* p = &img.pixels[(static_cast<std::size_t>(H - 1 - j) * W + i) * img.channels];
+    return glm::vec3(srgb_to_linear(p[0] / 255.0f), srgb_to_linear(p[1] / 255.0f),
+                     srgb_to_linear(p[2] / 255.0f));
+  };
+  return glm::mix(glm::mix(texel(x0, y0), texel(x0 + 1.0f, y0), ax),
+                  glm::mix(texel(x0, y0 + 1.0f), texel(x0 + 1.0f, y0 + 1.0f), ax), ay);
+}
 
 void check_device(RTCDevice device, const char* what) {
   RTCError e = rtcGetDeviceError(device);
@@ -161,6 +182,10 @@ Frame render_reference(const PreparedScene& prepared, const ReferenceOptions& op
     g.normals = it.mesh.normals;
     g.indices = it.mesh.indices;
     g.albedo = it.color;
+    if (it.texture && it.mesh.uvs.size() == it.mesh.positions.size()) {
+      g.uvs = it.mesh.uvs;
+      g.texture = it.texture.get();
+    }
     items.push_back(std::move(g));
   }
   float scene_scale = std::max(geo.caster_radius, 1e-3f);
@@ -305,7 +330,11 @@ Frame render_reference(const PreparedScene& prepared, const ReferenceOptions& op
           const float k = 1.0f - (1.0f - amb) * shadow;
           for (int c = 0; c < 3; ++c) px[c] = linear_to_srgb8(srgb_to_linear(px[c] / 255.0f) * k);
         } else {
-          glm::vec3 col = g.albedo * (amb + (1.0f - amb) * direct * (1.0f - shadow));
+          glm::vec3 albedo = g.albedo;
+          if (g.texture)
+            albedo *= sample_base_color(*g.texture, (1.0f - bu - bv) * g.uvs[tri[0]] +
+                                                        bu * g.uvs[tri[1]] + bv * g.uvs[tri[2]]);
+          glm::vec3 col = albedo * (amb + (1.0f - amb) * direct * (1.0f - shadow));
           for (int c = 0; c < 3; ++c) px[c] = linear_to_srgb8(col[c]);
         }
       }

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 
 #include <fmt/format.h>
 #include <glm/gtc/matrix_transform.hpp>
@@ -82,12 +83,17 @@ std::vector<std::uint8_t> to_gl_rows(const std::uint8_t* rgb, int w, int h) {
   return out;
 }
 
+// Texture unit of an object's base colour texture: above the shadow maps (0) and the
+// technique's units (1 on).
+constexpr int kBaseColorUnit = 8;
+
 // Saves and restores the GL state that draw() changes, so that the library behaves inside a
 // caller's context.
 struct StateGuard {
+  static constexpr int kUnits[3] = {0, 1, kBaseColorUnit};  // the units fss uses
   GLint fbo = 0, read_fbo = 0, program = 0, vao = 0, viewport[4] = {0, 0, 0, 0}, active = 0;
   GLint ssbo = 0, ssbo0 = 0, depth_func = GL_LESS;
-  GLint tex2d[2] = {0, 0}, tex_array[2] = {0, 0};  // units 0 and 1, which fss uses
+  GLint tex2d[3] = {0, 0, 0}, tex_array[3] = {0, 0, 0};
   GLint blend_src_rgb = GL_ONE, blend_dst_rgb = GL_ZERO, blend_src_a = GL_ONE, blend_dst_a = GL_ZERO;
   GLfloat offset_factor = 0.0f, offset_units = 0.0f;
   GLboolean depth = 0, blend = 0, cull = 0, srgb = 0, depth_mask = 1, offset_fill = 0;
@@ -98,8 +104,8 @@ struct StateGuard {
     glGetIntegerv(GL_VERTEX_ARRAY_BINDING, &vao);
     glGetIntegerv(GL_VIEWPORT, viewport);
     glGetIntegerv(GL_ACTIVE_TEXTURE, &active);
-    for (int u = 0; u < 2; ++u) {
-      glActiveTexture(GL_TEXTURE0 + u);
+    for (int u = 0; u < 3; ++u) {
+      glActiveTexture(GL_TEXTURE0 + kUnits[u]);
       glGetIntegerv(GL_TEXTURE_BINDING_2D, &tex2d[u]);
       glGetIntegerv(GL_TEXTURE_BINDING_2D_ARRAY, &tex_array[u]);
     }
@@ -126,8 +132,8 @@ struct StateGuard {
     glUseProgram(program);
     glBindVertexArray(vao);
     glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
-    for (int u = 0; u < 2; ++u) {
-      glActiveTexture(GL_TEXTURE0 + u);
+    for (int u = 0; u < 3; ++u) {
+      glActiveTexture(GL_TEXTURE0 + kUnits[u]);
       glBindTexture(GL_TEXTURE_2D, tex2d[u]);
       glBindTexture(GL_TEXTURE_2D_ARRAY, tex_array[u]);
     }
@@ -155,6 +161,11 @@ struct Renderer::Impl {
   std::unique_ptr<ShadowMaps> maps;
   std::vector<gl::GpuMesh> objects;
   std::vector<glm::vec3> albedo;
+  // Per object its base colour texture, or `white` (1x1, samples as exactly 1.0) when it has
+  // none, so that the untextured path computes factor * 1.
+  std::vector<GLuint> base_color;
+  std::vector<gl::Texture> textures;
+  gl::Texture white;
   std::vector<const gl::GpuMesh*> casters;
   gl::GpuMesh receiver;
   gl::Program receiver_program, object_program, background_program;
@@ -361,8 +372,11 @@ struct Renderer::Impl {
     glDisable(GL_BLEND);
     bind_shadowing(object_program.get(), vp);
     GLint albedo_loc = glGetUniformLocation(object_program.get(), "u_albedo");
+    glProgramUniform1i(object_program.get(), glGetUniformLocation(object_program.get(), "u_base_color"),
+                       kBaseColorUnit);
     for (std::size_t i = 0; i < objects.size(); ++i) {
       glProgramUniform3fv(object_program.get(), albedo_loc, 1, glm::value_ptr(albedo[i]));
+      glBindTextureUnit(kBaseColorUnit, base_color[i]);
       glBindVertexArray(objects[i].vao.get());
       glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
     }
@@ -392,9 +406,21 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
     throw InputError(fmt::format("{}: render.msaa {}: this GL allows at most {} samples",
                                  s.scene.file.string(), ro.msaa, max_samples));
   const SceneGeometry& geo = prepared.geometry;
+  s.white = gl::upload_srgb_texture(Image{1, 1, 3, {255, 255, 255}});
+  std::map<const Image*, GLuint> uploaded;  // a file's texture is shared by its parts and copies
   for (auto& item : geo.items) {
     s.objects.push_back(gl::upload_mesh(item.mesh));
     s.albedo.push_back(item.color);
+    GLuint tex = s.white.get();
+    if (item.texture) {
+      auto [it, fresh] = uploaded.try_emplace(item.texture.get(), 0u);
+      if (fresh) {
+        s.textures.push_back(gl::upload_srgb_texture(*item.texture));
+        it->second = s.textures.back().get();
+      }
+      tex = it->second;
+    }
+    s.base_color.push_back(tex);
     s.stats.scene_triangles += item.mesh.triangle_count();
   }
   for (std::size_t i = 0; i < geo.items.size(); ++i)
