@@ -4,7 +4,8 @@
 // amount:
 //   void fss_technique(vec3 P, vec3 N, out float shadow, out float visibility,
 //                      out float distance);
-// It may call fss_visibility / fss_part_visibility (src/visibility/visibility.glsl).
+// It may call fss_visibility / fss_part_visibility (src/visibility/visibility.glsl) and
+// fss_project (src/shadowmaps/parts.glsl: a point into a part's shadow map).
 // Adding a technique = one new file here plus one line in registry.cpp. A technique reads its
 // own [render] keys from the Parameters it is made with (in its constructor, no GL work), so
 // that a scene file is checked against every technique's keys when it is loaded.
