@@ -59,7 +59,9 @@ void run_render_job(const RenderJob& job) {
   if (scene.render.technique == "reference") {
     // The CPU ray tracer: no GL, same outputs; its progress bar shows on a terminal.
     auto t0 = std::chrono::steady_clock::now();
-    Frame frame = render_reference(scene, ReferenceOptions{.progress = true});
+    ReferenceOptions ro;
+    ro.progress = true;
+    Frame frame = render_reference(scene, ro);
     write_composite(frame, job.output);
     for (const auto& [name, file] : job.aovs) write_aov(frame, name, file);
     std::cout << job.output << "\n";

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "fss/ar/environment.h"
+#include "fss/color.h"
 #include "fss/error.h"
 #include "fss/renderer.h"
 
@@ -18,13 +19,6 @@ namespace fss {
 namespace {
 constexpr float kPi = 3.14159265358979323846f;
 
-float srgb_to_linear(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
-float linear_to_srgb(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-}
 }  // namespace
 
 float luminance(const glm::vec3& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }

@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "fss/color.h"
 #include "fss/error.h"
 #include "fss/image.h"
 #include "fss/io.h"
@@ -81,7 +82,7 @@ const std::array<float, 256>& srgb8_to_linear() {
     std::array<float, 256> t{};
     for (int i = 0; i < 256; ++i) {
       const double c = i / 255.0;
-      t[i] = static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+      t[i] = static_cast<float>(srgb_to_linear(c));
     }
     return t;
   }();

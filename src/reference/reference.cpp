@@ -16,6 +16,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "fss/ar/environment.h"
+#include "fss/color.h"
 #include "fss/error.h"
 #include "fss/image.h"
 #include "fss/lights.h"
@@ -24,14 +25,9 @@
 namespace fss {
 namespace {
 
-// sRGB <-> linear (IEC 61966-2-1), as the GL sRGB framebuffer does.
-float srgb_to_linear(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
+// Linear light -> 8-bit sRGB, as the GL sRGB framebuffer stores it.
 std::uint8_t linear_to_srgb8(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  float s = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-  return static_cast<std::uint8_t>(std::lround(s * 255.0f));
+  return static_cast<std::uint8_t>(std::lround(linear_to_srgb(c) * 255.0f));
 }
 
 // SplitMix64 (Steele et al. 2014): a small counter-based generator, seeded per pixel so that

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "fss/color.h"
 #include "fss/error.h"
 #include "fss/lights.h"
 #include "fss/scene.h"
@@ -13,10 +14,6 @@
 namespace fss {
 namespace {
 
-// The sRGB electro-optical transfer function (IEC 61966-2-1), per channel.
-float srgb_to_linear(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
 
 // The object's parts in object space: a mesh file's material parts, or one primitive with no
 // material of its own.
