@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "fss/tools/bench.h"
+#include "bench/bench_models.h"
 #include "fss/mesh.h"
 
 namespace {

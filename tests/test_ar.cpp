@@ -23,6 +23,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "fss/ar/ar.h"
+#include "fss/ar/synthetic.h"
 #include "fss/error.h"
 #include "fss/renderer.h"
 #include "fss/scene.h"

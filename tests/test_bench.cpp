@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "fss/tools/bench.h"
+#include "bench/bench_models.h"
 #include "fss/mesh.h"
 #include "test_util.h"
 

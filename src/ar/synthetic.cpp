@@ -11,6 +11,7 @@
 
 #include "ar/video_io.h"
 #include "fss/ar/ar.h"
+#include "fss/ar/synthetic.h"
 #include "fss/error.h"
 #include "fss/io.h"
 

@@ -15,6 +15,7 @@
 
 #include "fss/ar/environment.h"
 #include "fss/tools/bench.h"
+#include "bench/bench_models.h"
 #include "fss/tools/stats.h"
 #include "fss/context.h"
 #include "fss/error.h"

@@ -12,6 +12,7 @@
 #include <meshoptimizer.h>
 
 #include "fss/tools/bench.h"
+#include "bench/bench_models.h"
 #include "fss/error.h"
 #include "fss/io.h"
 

@@ -13,6 +13,7 @@
 #include "cli/commands.h"
 #include "cli/render_job.h"
 #include "fss/ar/ar.h"
+#include "fss/ar/synthetic.h"
 #include "fss/error.h"
 #include "fss/outputs/outputs.h"
 

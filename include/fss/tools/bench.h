@@ -27,37 +27,6 @@ struct BenchModelSpec {
 // The five rows of Table 1, in the paper's order.
 const std::vector<BenchModelSpec>& paper_models();
 
-// Merges vertices at identical positions (meshoptimizer's remap), dropping normals' seams,
-// so that subdivision and simplification see a connected surface. Normals are recomputed.
-Mesh weld_positions(const Mesh& mesh);
-// Midpoint subdivision: every triangle becomes four, edge midpoints shared between
-// neighbours (no cracks). The surface keeps its shape (flat facets); normals are recomputed.
-Mesh subdivide_midpoint(const Mesh& mesh);
-
-struct ResizeReport {
-  std::size_t source_triangles = 0;
-  int subdivisions = 0;             // midpoint subdivisions applied
-  std::size_t simplified_triangles = 0;  // what meshopt_simplify returned
-  std::size_t triangles = 0;        // the final count (after the exact-count fix-up)
-  float simplify_error = 0.0f;      // meshopt's relative error of the simplification
-};
-// A mesh with `target` triangles made from `mesh`: welded, subdivided while it has fewer,
-// simplified with meshopt_simplify (no error limit) to at most `target`, then brought up to
-// exactly `target` by splitting the largest triangles at their centroid (+2 each) and, for an
-// odd remainder, one triangle at the midpoint of an edge (+1): a boundary edge where the
-// mesh has one, else the longest edge of the largest triangle, which leaves one T-junction
-// (a closed mesh always has an even count otherwise). Should meshopt_simplify stop above the
-// target, the count reached is in the report and the result.
-Mesh resize_to_triangle_count(const Mesh& mesh, std::size_t target, ResizeReport* report = nullptr);
-
-// Binary little-endian PLY with positions, normals and triangles; `comment` goes into the
-// header (one line) so a cache can be validated without reading the body. Atomic write.
-void write_ply(const std::filesystem::path& path, const Mesh& mesh, const std::string& comment);
-// The header of a PLY file: its first `comment` line (without "comment ") and face count.
-// Returns false when the file is missing or not a PLY.
-bool read_ply_header(const std::filesystem::path& path, std::string& comment,
-                     std::size_t& faces);
-
 struct BenchOptions {
   std::filesystem::path models_dir;   // CGAL's meshes (bunny00.off, refined_elephant.off, ...)
   std::filesystem::path out_dir;      // bench.csv, bench.md and models/ (the built meshes)
