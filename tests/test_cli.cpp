@@ -118,6 +118,9 @@ TEST_F(Cli, BadInputIsExitTwoWithOneMessageAndNothingWritten) {
   std::ofstream(path("badfis.toml")) << "[render]\nfis = \"bad.fll\"\n[[light]]\ntype = \"point\"\n";
   std::ofstream(path("bad.fll")) << "Engine: x\nInputVariable: visibility\n  range: 1 0 nonsense\n";
   std::ofstream(path("huge.toml")) << "[render]\nwidth = 40000\n[[light]]\ntype = \"point\"\n";
+  std::ofstream(path("three.fll")) << fss::test::kThreeInputFll;
+  const std::string colour = std::string(FSS_SOURCE_DIR) + "/tests/data/fuzzy/three_inputs.fll";
+  std::ofstream(path("colourfis.toml")) << "[render]\nfis = \"" << colour << "\"\n[[light]]\ntype = \"point\"\n";
   struct Case {
     std::string args, expect;
   };
@@ -139,6 +142,15 @@ TEST_F(Cli, BadInputIsExitTwoWithOneMessageAndNothingWritten) {
       {"fis eval paper 1.5 0.2", "visibility"},
       {"fis eval " + path("bad.fll") + " 0.5 0.5", "bad.fll"},
       {"fis eval paper nan 0.2", "visibility"},
+      {"fis eval " + colour + " 0.5 0.5 0.5", "three_inputs.fll: input variable 'colour' names no "
+                                              "feature; known features: visibility, distance"},
+      {"render " + path("colourfis.toml") + " -o " + out, "'colour' names no feature"},
+      {"fis eval paper 0.5", "expected 2 values (visibility, distance), got 1"},
+      {"fis eval " + path("three.fll") + " 0.5 0.5", "expected 3 values (visibility, distance, "
+                                                     "distance_spread), got 2"},
+      {"fis eval " + path("three.fll") + " 0.5 0.5 2", "distance_spread 2"},
+      {"fis fit " + scene_.string() + " --start " + path("three.fll") + " -o " + out,
+       "input 'distance_spread' has no AOV"},
       {"nosuchcommand", "subcommand"},
   };
   for (const auto& c : cases) {
@@ -297,6 +309,13 @@ TEST_F(Cli, FisEvalGivesTheInvariantEnds) {
   EXPECT_NE(umbra.output.find("shadow 1.000000"), std::string::npos) << umbra.output;
   Result pen = run("fis eval paper 0.5 0.5");
   EXPECT_NE(pen.output.find("region penumbra"), std::string::npos) << pen.output;
+  // A three-input system takes three values, in registry order.
+  std::ofstream(path("three.fll")) << fss::test::kThreeInputFll;
+  Result three = run("fis eval " + path("three.fll") + " 1 0.2 0.7");
+  ASSERT_EQ(three.code, 0) << three.output;
+  EXPECT_NE(three.output.find("shadow 0.000000"), std::string::npos) << three.output;
+  Result three_umbra = run("fis eval " + path("three.fll") + " 0 0.2 0.7");
+  EXPECT_NE(three_umbra.output.find("shadow 1.000000"), std::string::npos) << three_umbra.output;
 }
 
 // A tiny equirectangular Radiance HDR (flat RGBE scanlines, which every reader accepts under

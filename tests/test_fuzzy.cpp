@@ -249,12 +249,18 @@ TEST(FuzzyErrors, MalformedFllNamesFileAndReason) {
   EXPECT_EQ(garbage.rfind("garbage.fll: not a fuzzy system", 0), 0u) << garbage;
 }
 
+// One input, or no output: the count is checked first (tests/test_features.cpp has the names).
 TEST(FuzzyErrors, WrongVariableCount) {
-  auto msg = input_error_of([] { fss::FuzzySystem::load(kData / "three_inputs.fll"); });
-  EXPECT_NE(msg.find("three_inputs.fll: expected 2 input variables (visibility, distance) and 1 "
-                     "output, found 3 inputs"),
+  std::string text = read(kData / "small.fll");
+  auto one = text;
+  one.erase(one.find("InputVariable: distance"), one.find("OutputVariable:") - one.find("InputVariable: distance"));
+  one.erase(one.find("RuleBlock:"));
+  auto msg = input_error_of([&] { fss::FuzzySystem::parse(one, "fll", "one.fll"); });
+  EXPECT_NE(msg.find("one.fll: expected 2 to 3 input variables, each named after a feature "
+                     "(visibility, distance, distance_spread"),
             std::string::npos)
       << msg;
+  EXPECT_NE(msg.find("found 1 input and 1 output"), std::string::npos) << msg;
 }
 
 TEST(FuzzyErrors, MissingFile) {

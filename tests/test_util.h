@@ -51,6 +51,54 @@ inline HeadlessContext& gl_context() {
   return ctx;
 }
 
+// A three-input system (visibility, distance, distance_spread) whose ends are exact: at
+// visibility 1 only "lit" fires and at 0 only "umbra", whatever the other inputs; in between
+// the spread of the occluder distances lightens the shadow.
+inline const char* kThreeInputFll = R"(Engine: three
+InputVariable: visibility
+  enabled: true
+  range: 0.000 1.000
+  lock-range: true
+  term: none Triangle 0.000 0.000 0.500
+  term: partial Triangle 0.000 0.500 1.000
+  term: full Triangle 0.500 1.000 1.000
+InputVariable: distance
+  enabled: true
+  range: 0.000 1.000
+  lock-range: true
+  term: near Ramp 1.000 0.000
+  term: far Ramp 0.000 1.000
+InputVariable: distance_spread
+  enabled: true
+  range: 0.000 1.000
+  lock-range: true
+  term: narrow Ramp 0.250 0.000
+  term: wide Ramp 0.000 0.250
+OutputVariable: shadow
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: AlgebraicSum
+  defuzzifier: Centroid 200
+  default: nan
+  lock-previous: false
+  term: lit Triangle 0.000 0.000 0.250
+  term: light Triangle 0.000 0.250 0.500
+  term: dark Triangle 0.500 0.750 1.000
+  term: umbra Triangle 0.750 1.000 1.000
+RuleBlock: rules
+  enabled: true
+  conjunction: AlgebraicProduct
+  disjunction: AlgebraicSum
+  implication: Minimum
+  activation: General
+  rule: if visibility is none then shadow is umbra
+  rule: if visibility is full then shadow is lit
+  rule: if visibility is partial and distance is near and distance_spread is narrow then shadow is dark
+  rule: if visibility is partial and distance is far then shadow is light
+  rule: if visibility is partial and distance_spread is wide then shadow is light
+)";
+
 // A sphere of radius `radius` whose centre is `height` above the plane y = 0, a 4 m square
 // receiver, a `light_size` square light 2 m up facing down with `samples` parts, seen straight
 // down by an orthographic camera (image right = +x, image top = -z) covering [-h, h]^2.

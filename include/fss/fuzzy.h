@@ -1,9 +1,10 @@
 #pragma once
-// The fuzzy inference system that turns (visibility, distance) into a shadow amount
-// (paper, section "Fuzzy Soft Shadow"). The system is data: an FLL, FIS or FCL file read by
-// fuzzylite, fis/paper.fll by default. See docs/fuzzy-system.md.
+// The fuzzy inference system that turns a point's features (visibility, distance, ...) into a
+// shadow amount (paper, section "Fuzzy Soft Shadow"). The system is data: an FLL, FIS or FCL
+// file read by fuzzylite, fis/paper.fll by default. See docs/fuzzy-system.md.
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -13,25 +14,28 @@ namespace fss {
 
 // The [render] keys of the "fuzzy" technique, read by it (src/techniques/fuzzy.cpp):
 //   fis = "file.fll"       the fuzzy system (FLL, FIS or FCL); absent = fis/paper.fll
-//   fis_table_size = 129   side of the baked lookup table, texels (129 puts the paper terms'
-//                          breakpoints on texel centres)
+//   fis_table_size = 129   side of the baked lookup table along every axis, texels (129 puts
+//                          the paper terms' breakpoints on texel centres); absent = 129 for a
+//                          two-input system, 33 for a three-input one (33^3 texels)
 struct FuzzyTechniqueOptions {
   std::filesystem::path fis;
   int table_size = 129;
+  bool table_size_set = false;  // false: default_table_size(the system's inputs)
+  static int default_table_size(int dimensions);
   // Throws InputError naming the file, line and key for a bad value or a missing file.
   static FuzzyTechniqueOptions read(const Parameters& parameters);
 };
 
-// Inputs, both in [0, 1]:
-//   visibility = m / n, the fraction of the light's parts visible from the point;
-//   distance   = (d_receiver - d_blocker) / d_receiver, the point's distance from its occluders
-//                averaged over the blocked parts and normalised by its distance to the light
-//                (1 where nothing is blocked).
+// Inputs: 2 or 3 features of the receiving point, each in [0, 1], bound by the input
+// variables' names to the feature registry (include/fss/features.h): visibility = m / n, which
+// every system reads, distance, distance_spread. Their order here ("axis order") is the
+// registry's, whatever order the file lists them in, so visibility is always axis 0.
 // Output: shadow in [0, 1], 0 = lit, 1 = umbra.
 class FuzzySystem {
  public:
   // Throws InputError naming the file when it is missing or not a usable system: it needs
-  // two inputs (named visibility and distance, or taken in that order) and one output.
+  // 2 or 3 inputs, each named after a different feature, one of them visibility (an unknown
+  // name is an error listing the known features), and one output.
   static FuzzySystem load(const std::filesystem::path& file);
   // Same, from text in the given format ("fll", "fis" or "fcl"); `name` is used in messages.
   static FuzzySystem parse(const std::string& text, const std::string& format,
@@ -45,21 +49,33 @@ class FuzzySystem {
 
   // Mamdani inference through fuzzylite, then the output normalisation described in
   // docs/fuzzy-system.md, so that visibility 1 gives exactly 0 and visibility 0 exactly 1.
-  double evaluate(double visibility, double distance) const;
+  // x holds dimensions() values in axis order; std::invalid_argument for another count.
+  double evaluate(std::span<const double> x) const;
   // The raw defuzzified output of the engine, before normalisation (for plots and tests).
+  double evaluate_raw(std::span<const double> x) const;
+  // Two-input shorthands: evaluate({visibility, distance}) for a visibility-distance system.
+  double evaluate(double visibility, double distance) const;
   double evaluate_raw(double visibility, double distance) const;
 
-  // Baked table, size x size, row-major with visibility along x (columns) and distance along
-  // y (rows); entry (i, j) = evaluate(i / (size - 1), j / (size - 1)). Texel centres sit on
-  // those grid points, so a GL texture of it is sampled at ((v * (size-1) + 0.5) / size, ...).
+  // Number of inputs (2 or 3), and the feature of each axis (indices into fss::features()).
+  int dimensions() const;
+  const std::vector<std::size_t>& features() const;
+
+  // Baked table, size^dimensions() entries with axis 0 (visibility) varying fastest, then
+  // axis 1, then axis 2; entry (i, j[, k]) = evaluate(i / (size - 1), j / (size - 1)[, ...]).
+  // Texel centres sit on those grid points, so a GL texture of it is sampled at
+  // ((v * (size-1) + 0.5) / size, ...).
   std::vector<float> bake(int size) const;
-  // Bilinear lookup into a baked table, exactly as the GPU samples it (for tests).
+  // Multilinear lookup into a baked table of x.size() axes, exactly as the GPU samples it.
+  static double sample_table(const std::vector<float>& table, int size, std::span<const double> x);
   static double sample_table(const std::vector<float>& table, int size, double visibility,
                              double distance);
 
   // The system as FLL text (fuzzylite's exporter).
   std::string to_fll() const;
   const std::string& name() const;
+  // The file (or name) it was loaded from, for messages.
+  const std::string& source() const;
 
   // Access for plotting and fitting: names and ranges of the variables and their terms.
   struct Term {
@@ -71,9 +87,9 @@ class FuzzySystem {
     double minimum = 0.0, maximum = 1.0;
     std::vector<Term> terms;
   };
-  std::vector<Variable> inputs() const;
+  std::vector<Variable> inputs() const;  // in axis order
   Variable output() const;
-  // Membership of x in term `term` of input `input` (input = -1 means the output variable).
+  // Membership of x in term `term` of input `input` (axis order; -1 means the output variable).
   double membership(int input, int term, double x) const;
 
   // Parameters of every term in order (for fitting) and setting them back.

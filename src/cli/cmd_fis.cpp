@@ -1,4 +1,4 @@
-// fss fis eval FILE VISIBILITY DISTANCE | fss fis plot FILE -o OUT.png
+// fss fis eval FILE VISIBILITY DISTANCE [THIRD] | fss fis plot FILE -o OUT.png
 #include <cmath>
 #include <iostream>
 
@@ -7,6 +7,7 @@
 #include "cli/commands.h"
 #include "cli/render_job.h"
 #include "fss/error.h"
+#include "fss/features.h"
 #include "fss/fuzzy.h"
 #include "fss/tools/plot.h"
 
@@ -31,19 +32,26 @@ void add_fis_commands(CLI::App& app) {
 
   struct EvalArgs {
     std::string file;
-    double visibility = 0, distance = 0;
+    std::vector<double> values;
   };
   auto ea = std::make_shared<EvalArgs>();
   CLI::App* eval = fis->add_subcommand("eval", "evaluate a system (FLL, FIS or FCL) at one input");
   eval->add_option("file", ea->file, "fuzzy system file, or 'paper' for the built-in one")->required();
-  eval->add_option("visibility", ea->visibility, "m / n in [0, 1]")->required();
-  eval->add_option("distance", ea->distance, "normalised occluder distance in [0, 1]")->required();
+  eval->add_option("values", ea->values,
+                   "one value in [0, 1] per input, in the order visibility, distance, then the "
+                   "system's other features (docs/fuzzy-system.md)")
+      ->required();
   eval->callback([ea] {
-    check_unit(ea->visibility, "visibility");
-    check_unit(ea->distance, "distance");
     FuzzySystem sys = load_system(ea->file);
-    double s = sys.evaluate(ea->visibility, ea->distance);
-    double raw = sys.evaluate_raw(ea->visibility, ea->distance);
+    std::string names;
+    for (std::size_t f : sys.features()) names += (names.empty() ? "" : ", ") + std::string(features()[f].name);
+    if (ea->values.size() != static_cast<std::size_t>(sys.dimensions()))
+      throw InputError(fmt::format("{}: expected {} values ({}), got {}", ea->file, sys.dimensions(),
+                                   names, ea->values.size()));
+    for (std::size_t k = 0; k < ea->values.size(); ++k)
+      check_unit(ea->values[k], std::string(features()[sys.features()[k]].name).c_str());
+    double s = sys.evaluate(ea->values);
+    double raw = sys.evaluate_raw(ea->values);
     const char* region = s <= 0.0 ? "lit" : s >= 1.0 ? "umbra" : "penumbra";
     std::cout << fmt::format("shadow {:.6f}\nraw {:.6f}\nregion {}\n", s, raw, region);
   });

@@ -52,6 +52,7 @@ void add_fis_fit_command(CLI::App& fis) {
       throw InputError("--parts and --max-evals: expected positive numbers");
     FuzzySystem system = job->start.empty() ? FuzzySystem::paper() : FuzzySystem::load(job->start);
     FuzzySystem paper = job->start.empty() ? FuzzySystem::paper() : FuzzySystem::load(job->start);
+    require_fit_features(system);  // before any rendering
     fs::create_directories(job->cache);
     HeadlessContext context;
     std::vector<FitScene> train, test;

@@ -12,6 +12,7 @@
 
 #include "fss/ar/environment.h"
 #include "fss/error.h"
+#include "fss/features.h"
 #include "fss/outputs/progress.h"
 #include "fss/renderer.h"
 #include "fss/scene.h"
@@ -19,7 +20,18 @@
 
 namespace fss {
 
+void require_fit_features(const FuzzySystem& fis) {
+  const auto distance = find_feature("distance");
+  for (std::size_t f : fis.features())
+    if (f != 0 && f != distance)
+      throw InputError(fmt::format(
+          "{}: fis fit reads visibility and distance from the GPU's AOVs; input '{}' has no AOV, "
+          "so this system cannot be fitted",
+          fis.source(), features()[f].name));
+}
+
 std::vector<float> fuzzy_shadow(const FuzzySystem& fis, const FitScene& s, int table) {
+  require_fit_features(fis);
   const std::vector<float> t = fis.bake(table);
   std::vector<float> out(s.gpu.visibility.size(), 0.0f);
   for (std::size_t i = 0; i < out.size(); ++i)
@@ -194,6 +206,7 @@ double objective(const std::vector<double>& x, std::vector<double>& /*grad*/, vo
 
 FitResult fit_fuzzy_system(FuzzySystem& fis, const std::vector<FitScene>& train, const FitOptions& o) {
   if (train.empty()) throw InputError("fis fit: expected at least one training scene");
+  require_fit_features(fis);
   FisParameterisation param(fis);
   if (param.size() == 0) throw InputError("fis fit: the system has no free membership parameters");
   const std::vector<double> start_params = fis.parameters();

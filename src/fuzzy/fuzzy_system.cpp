@@ -8,6 +8,9 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
+#include <span>
+#include <stdexcept>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -16,14 +19,19 @@
 
 #include "detail/embedded.h"
 #include "fss/error.h"
+#include "fss/features.h"
 #include "fss/fuzzy.h"
 #include "fss/io.h"
 
 namespace fss {
 namespace {
 
-// Distances at which the normalisation bounds are measured (docs/fuzzy-system.md).
-constexpr int kCalibrationSamples = 65;
+// Samples per axis of the other inputs at which the normalisation bounds are measured
+// (docs/fuzzy-system.md): 65 along one other axis, 33 x 33 over two.
+int calibration_samples(std::size_t other_axes) { return other_axes <= 1 ? 65 : 33; }
+
+// The most inputs a system may have: the table is a 2D or 3D texture (docs/fuzzy-system.md).
+constexpr std::size_t kMaxInputs = 3;
 
 // fuzzylite prints numbers with 3 fixed decimals by default, which would make to_fll() and
 // parameters() lose precision; 15 significant digits in general format keep "0.25" short and
@@ -68,16 +76,17 @@ struct FuzzySystem::Impl {
   std::string source;  // file path or name, for messages
   std::string name;    // the engine's name, or `source` when it has none
   std::unique_ptr<fl::Engine> engine;
-  std::size_t visibility = 0, distance = 1;  // indices of our inputs among the engine's
-  double lo = 0.0, hi = 1.0;                 // output normalisation bounds
-  mutable std::mutex mutex;                  // fuzzylite engines keep state: one caller at a time
+  // Per table axis (registry order, visibility first): the feature and the engine's input.
+  std::vector<std::size_t> features, inputs;
+  double lo = 0.0, hi = 1.0;  // output normalisation bounds
+  mutable std::mutex mutex;   // fuzzylite engines keep state: one caller at a time
 
-  // Raw defuzzified output of `e` (this system's engine or a clone of it).
-  double raw(fl::Engine& e, double visibility_in, double distance_in) const {
-    auto* v = e.getInputVariable(visibility);
-    auto* d = e.getInputVariable(distance);
-    v->setValue(to_range(*v, std::clamp(visibility_in, 0.0, 1.0)));
-    d->setValue(to_range(*d, std::clamp(distance_in, 0.0, 1.0)));
+  // Raw defuzzified output of `e` (this system's engine or a clone of it); x in axis order.
+  double raw(fl::Engine& e, std::span<const double> x) const {
+    for (std::size_t k = 0; k < inputs.size(); ++k) {
+      auto* var = e.getInputVariable(inputs[k]);
+      var->setValue(to_range(*var, std::clamp(x[k], 0.0, 1.0)));
+    }
     e.process();
     return e.getOutputVariable(0)->getValue();
   }
@@ -89,13 +98,22 @@ struct FuzzySystem::Impl {
     return std::clamp((r - lo) / (hi - lo), 0.0, 1.0);
   }
 
-  // lo = min over d of raw(1, d), hi = max over d of raw(0, d).
+  // lo = min over the other inputs of raw(1, ...), hi = max of raw(0, ...), on a grid.
   static void calibrate(Impl& impl) {
     double lo = std::numeric_limits<double>::infinity();
     double hi = -std::numeric_limits<double>::infinity();
-    for (int j = 0; j < kCalibrationSamples; ++j) {
-      double d = static_cast<double>(j) / (kCalibrationSamples - 1);
-      double r1 = impl.raw(*impl.engine, 1.0, d), r0 = impl.raw(*impl.engine, 0.0, d);
+    const std::size_t others = impl.inputs.size() - 1;
+    const int n = calibration_samples(others);
+    std::size_t count = 1;
+    for (std::size_t k = 0; k < others; ++k) count *= static_cast<std::size_t>(n);
+    std::vector<double> x(impl.inputs.size());
+    for (std::size_t c = 0; c < count; ++c) {
+      for (std::size_t k = 0, rest = c; k < others; ++k, rest /= n)
+        x[k + 1] = static_cast<double>(rest % n) / (n - 1);
+      x[0] = 1.0;
+      double r1 = impl.raw(*impl.engine, x);
+      x[0] = 0.0;
+      double r0 = impl.raw(*impl.engine, x);
       if (!std::isnan(r1)) lo = std::min(lo, r1);
       if (!std::isnan(r0)) hi = std::max(hi, r0);
     }
@@ -109,10 +127,12 @@ struct FuzzySystem::Impl {
     impl.hi = hi;
   }
 
-  // Variables in our order: visibility, distance, then the output.
+  // Variables in axis order, then the output.
   std::vector<fl::Variable*> variables() const {
-    return {engine->getInputVariable(visibility), engine->getInputVariable(distance),
-            engine->getOutputVariable(0)};
+    std::vector<fl::Variable*> out;
+    for (std::size_t i : inputs) out.push_back(engine->getInputVariable(i));
+    out.push_back(engine->getOutputVariable(0));
+    return out;
   }
 };
 
@@ -154,18 +174,35 @@ FuzzySystem FuzzySystem::parse(const std::string& text, const std::string& forma
   fl::Engine& e = *impl->engine;
   impl->name = e.getName().empty() ? name : e.getName();
 
-  if (e.numberOfInputVariables() != 2 || e.numberOfOutputVariables() != 1)
+  const std::size_t n_in = e.numberOfInputVariables();
+  if (n_in < 2 || n_in > kMaxInputs || e.numberOfOutputVariables() != 1)
     throw InputError(fmt::format(
-        "{}: expected 2 input variables (visibility, distance) and 1 output, found {} input{} "
-        "and {} output{}",
-        name, e.numberOfInputVariables(), e.numberOfInputVariables() == 1 ? "" : "s",
+        "{}: expected 2 to {} input variables, each named after a feature ({}), and 1 output, "
+        "found {} input{} and {} output{}",
+        name, kMaxInputs, feature_names(), n_in, n_in == 1 ? "" : "s",
         e.numberOfOutputVariables(), e.numberOfOutputVariables() == 1 ? "" : "s"));
-  if (e.hasInputVariable("visibility") && e.hasInputVariable("distance")) {
-    for (std::size_t i = 0; i < 2; ++i) {
-      if (e.getInputVariable(i)->getName() == "visibility") impl->visibility = i;
-      if (e.getInputVariable(i)->getName() == "distance") impl->distance = i;
-    }
+  // Every input is bound by name to a feature (src/fuzzy/features.cpp); axes follow the
+  // registry's order, whatever order the file lists them in.
+  std::vector<std::optional<std::size_t>> input_of(fss::features().size());
+  for (std::size_t i = 0; i < n_in; ++i) {
+    const std::string& var = e.getInputVariable(i)->getName();
+    auto f = find_feature(var);
+    if (!f)
+      throw InputError(fmt::format("{}: input variable '{}' names no feature; known features: {}",
+                                   name, var, feature_names()));
+    if (input_of[*f])
+      throw InputError(fmt::format("{}: input variable '{}' appears twice", name, var));
+    input_of[*f] = i;
   }
+  if (!input_of[0])
+    throw InputError(fmt::format(
+        "{}: needs an input variable named '{}' (the shadow is normalised along it)", name,
+        fss::features()[0].name));
+  for (std::size_t f = 0; f < input_of.size(); ++f)
+    if (input_of[f]) {
+      impl->features.push_back(f);
+      impl->inputs.push_back(*input_of[f]);
+    }
   std::string status;
   if (!e.isReady(&status))
     throw InputError(fmt::format("{}: fuzzy system is not ready: {}", name, status));
@@ -187,13 +224,38 @@ FuzzySystem FuzzySystem::paper() {
   return parse(detail::embedded("fis/paper.fll"), "fll", "fis/paper.fll");
 }
 
-double FuzzySystem::evaluate_raw(double visibility, double distance) const {
+double FuzzySystem::evaluate_raw(std::span<const double> x) const {
+  if (x.size() != impl_->inputs.size())
+    throw std::invalid_argument(fmt::format("{}: {} inputs given, the system reads {}",
+                                            impl_->source, x.size(), impl_->inputs.size()));
   std::lock_guard lock(impl_->mutex);
-  return impl_->raw(*impl_->engine, visibility, distance);
+  return impl_->raw(*impl_->engine, x);
+}
+
+double FuzzySystem::evaluate(std::span<const double> x) const {
+  return impl_->normalise(evaluate_raw(x));
+}
+
+double FuzzySystem::evaluate_raw(double visibility, double distance) const {
+  const double x[] = {visibility, distance};
+  return evaluate_raw(x);
 }
 
 double FuzzySystem::evaluate(double visibility, double distance) const {
-  return impl_->normalise(evaluate_raw(visibility, distance));
+  const double x[] = {visibility, distance};
+  return evaluate(x);
+}
+
+int FuzzySystem::dimensions() const {
+  return static_cast<int>(impl_->inputs.size());
+}
+
+const std::vector<std::size_t>& FuzzySystem::features() const {
+  return impl_->features;
+}
+
+const std::string& FuzzySystem::source() const {
+  return impl_->source;
 }
 
 std::vector<float> FuzzySystem::bake(int size) const {
@@ -203,34 +265,63 @@ std::vector<float> FuzzySystem::bake(int size) const {
     std::lock_guard lock(impl_->mutex);
     prototype.reset(impl_->engine->clone());
   }
-  std::vector<float> table(static_cast<std::size_t>(size) * size);
+  const std::size_t dims = impl_->inputs.size();
+  const std::size_t row = static_cast<std::size_t>(size);
+  std::size_t rows = 1;  // every axis but the first
+  for (std::size_t k = 1; k < dims; ++k) rows *= row;
+  std::vector<float> table(rows * row);
   const double step = 1.0 / (size - 1);
-  tbb::parallel_for(tbb::blocked_range<int>(0, size), [&](const tbb::blocked_range<int>& rows) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows), [&](const tbb::blocked_range<std::size_t>& r) {
     std::unique_ptr<fl::Engine> engine(prototype->clone());  // each task its own state
-    for (int j = rows.begin(); j < rows.end(); ++j)
-      for (int i = 0; i < size; ++i)
-        table[static_cast<std::size_t>(j) * size + i] = static_cast<float>(
-            impl_->normalise(impl_->raw(*engine, i * step, j * step)));
+    std::vector<double> x(dims);
+    for (std::size_t j = r.begin(); j < r.end(); ++j) {
+      for (std::size_t k = 1, rest = j; k < dims; ++k, rest /= row)
+        x[k] = static_cast<double>(rest % row) * step;
+      for (int i = 0; i < size; ++i) {
+        x[0] = i * step;
+        table[j * row + static_cast<std::size_t>(i)] =
+            static_cast<float>(impl_->normalise(impl_->raw(*engine, x)));
+      }
+    }
   });
   return table;
 }
 
+double FuzzySystem::sample_table(const std::vector<float>& table, int size,
+                                 std::span<const double> x) {
+  // GL_LINEAR-like with texel centres on the grid points and clamp-to-edge, interpolated along
+  // x first, then y, then z: the arithmetic of fss_fuzzy_lookup (src/techniques/fuzzy.glsl).
+  const std::size_t dims = x.size();
+  std::size_t expected = 1;
+  for (std::size_t k = 0; k < dims; ++k) expected *= static_cast<std::size_t>(size);
+  if (dims < 1 || size < 2 || table.size() != expected)
+    throw std::invalid_argument(fmt::format("a {}-D table of side {} has {} entries, not {}", dims,
+                                            size, expected, table.size()));
+  std::vector<std::size_t> i0(dims);
+  std::vector<double> f(dims);
+  for (std::size_t k = 0; k < dims; ++k) {
+    double t = std::clamp(x[k], 0.0, 1.0) * (size - 1);
+    int i = std::min(static_cast<int>(std::floor(t)), size - 2);
+    i0[k] = static_cast<std::size_t>(i);
+    f[k] = t - i;
+  }
+  // The 2^dims corners, then pairwise lerps along axis 0, 1, ...
+  std::vector<double> c(std::size_t{1} << dims);
+  for (std::size_t corner = 0; corner < c.size(); ++corner) {
+    std::size_t index = 0, stride = 1;
+    for (std::size_t k = 0; k < dims; ++k, stride *= static_cast<std::size_t>(size))
+      index += (i0[k] + ((corner >> k) & 1u)) * stride;
+    c[corner] = table[index];
+  }
+  for (std::size_t k = 0, n = c.size(); k < dims; ++k, n /= 2)
+    for (std::size_t m = 0; m < n / 2; ++m) c[m] = c[2 * m] + f[k] * (c[2 * m + 1] - c[2 * m]);
+  return c[0];
+}
+
 double FuzzySystem::sample_table(const std::vector<float>& table, int size, double visibility,
                                  double distance) {
-  // GL_LINEAR with texel centres on the grid points and clamp-to-edge.
-  auto coord = [size](double t, int& i0, double& f) {
-    double x = std::clamp(t, 0.0, 1.0) * (size - 1);
-    i0 = std::min(static_cast<int>(std::floor(x)), size - 2);
-    f = x - i0;
-  };
-  int i, j;
-  double fx, fy;
-  coord(visibility, i, fx);
-  coord(distance, j, fy);
-  auto at = [&](int x, int y) { return static_cast<double>(table[static_cast<std::size_t>(y) * size + x]); };
-  double a = at(i, j) + fx * (at(i + 1, j) - at(i, j));
-  double b = at(i, j + 1) + fx * (at(i + 1, j + 1) - at(i, j + 1));
-  return a + fy * (b - a);
+  const double x[] = {visibility, distance};
+  return sample_table(table, size, x);
 }
 
 std::string FuzzySystem::to_fll() const {
@@ -246,7 +337,7 @@ std::vector<FuzzySystem::Variable> FuzzySystem::inputs() const {
   std::lock_guard lock(impl_->mutex);
   std::vector<Variable> out;
   auto vars = impl_->variables();
-  for (int k = 0; k < 2; ++k) {
+  for (std::size_t k = 0; k + 1 < vars.size(); ++k) {
     Variable v{vars[k]->getName(), vars[k]->getMinimum(), vars[k]->getMaximum(), {}};
     for (auto* t : vars[k]->terms())
       v.terms.push_back({t->getName(), t->className() + " " + t->parameters()});
@@ -265,8 +356,9 @@ FuzzySystem::Variable FuzzySystem::output() const {
 
 double FuzzySystem::membership(int input, int term, double x) const {
   std::lock_guard lock(impl_->mutex);
-  if (input < -1 || input > 1) throw std::out_of_range(fmt::format("no fuzzy input {}", input));
-  fl::Variable* var = impl_->variables()[input < 0 ? 2 : input];
+  const int n = static_cast<int>(impl_->inputs.size());
+  if (input < -1 || input >= n) throw std::out_of_range(fmt::format("no fuzzy input {}", input));
+  fl::Variable* var = impl_->variables()[input < 0 ? n : input];
   if (term < 0 || static_cast<std::size_t>(term) >= var->numberOfTerms())
     throw std::out_of_range(fmt::format("variable {} has no term {}", var->getName(), term));
   return var->getTerm(static_cast<std::size_t>(term))->membership(x);
@@ -288,8 +380,8 @@ void FuzzySystem::set_parameters(const std::vector<double>& p) {
     std::lock_guard lock(impl_->mutex);
     next->source = impl_->source;
     next->name = impl_->name;
-    next->visibility = impl_->visibility;
-    next->distance = impl_->distance;
+    next->features = impl_->features;
+    next->inputs = impl_->inputs;
     next->engine.reset(impl_->engine->clone());
   }
   std::size_t expected = parameters().size();

@@ -42,9 +42,9 @@ Program make_program(const std::vector<ShaderStage>& stages, const std::string& 
     for (const auto& s : st.sources) {
       // #line keeps the driver's line numbers meaningful per file (file index = position).
       text += fmt::format("#line 1 {}\n", &s - st.sources.data());
-      text += detail::embedded(s);
+      text += s.text.empty() ? detail::embedded(s.name) : s.text;
       text += "\n";
-      names += (names.empty() ? "" : " + ") + s;
+      names += (names.empty() ? "" : " + ") + s.name;
     }
     files += (files.empty() ? "" : "; ") + names;
     GLuint sh = glCreateShader(st.type);

@@ -3,6 +3,7 @@
 #include <epoxy/gl.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fss/image.h"
@@ -52,9 +53,19 @@ using Program = Handle<delete_program>;
 using Sampler = Handle<delete_sampler>;
 using Query = Handle<delete_query>;
 
+// One piece of a shader: an embedded file by name, or generated text (then `name` is only
+// used in messages).
+struct ShaderSource {
+  std::string name;
+  std::string text;  // empty: detail::embedded(name)
+  ShaderSource(const char* file) : name(file) {}  // NOLINT: a file name converts implicitly
+  ShaderSource(std::string file) : name(std::move(file)) {}  // NOLINT
+  ShaderSource(std::string what, std::string generated)
+      : name(std::move(what)), text(std::move(generated)) {}
+};
 struct ShaderStage {
   GLenum type;
-  std::vector<std::string> sources;  // concatenated in order; each an embedded file name
+  std::vector<ShaderSource> sources;  // concatenated in order
 };
 // Compiles and links; throws RuntimeError with the driver's log and the file names.
 Program make_program(const std::vector<ShaderStage>& stages, const std::string& preamble = "");

@@ -286,9 +286,11 @@ struct Renderer::Impl {
   }
 
   void build_programs() {
-    const std::vector<std::string> common = {"src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl"};
+    const std::vector<gl::ShaderSource> common = {"src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl"};
     auto frag = [&](const char* main) {
-      std::vector<std::string> files = common;
+      std::vector<gl::ShaderSource> files = common;
+      if (std::string g = technique->generated_glsl(); !g.empty())
+        files.emplace_back(technique->name() + " technique's generated GLSL", std::move(g));
       for (auto& f : technique->shader_files()) files.push_back(f);
       files.push_back(main);
       return files;

@@ -1,7 +1,9 @@
 // "fuzzy": the paper's Fuzzy Soft Shadow. The light is split like "sampled"; the shadow
-// amount comes from the Mamdani fuzzy system (fuzzylite) baked into a 2D table.
+// amount comes from the Mamdani fuzzy system (fuzzylite) baked into a table with one axis per
+// feature the system reads (a 2D or 3D texture), whose GLSL comes from the feature registry.
 #include <epoxy/gl.h>
 
+#include "fss/features.h"
 #include "fss/fuzzy.h"
 #include "gl/gl_util.h"
 #include "techniques/technique.h"
@@ -16,19 +18,30 @@ class Fuzzy final : public Technique {
     return split_lights(scene.lights, scene.render.parts.value_or(0));
   }
   std::vector<std::string> shader_files() const override { return {"src/techniques/fuzzy.glsl"}; }
+  std::string generated_glsl() const override { return glsl_; }
   void prepare(const Scene& /*scene*/) override {
     FuzzySystem fis = options_.fis.empty() ? FuzzySystem::paper() : FuzzySystem::load(options_.fis);
-    size_ = options_.table_size;
+    const int dims = fis.dimensions();
+    size_ = options_.table_size_set ? options_.table_size
+                                    : FuzzyTechniqueOptions::default_table_size(dims);
+    glsl_ = features_glsl(fis.features());
     std::vector<float> table = fis.bake(size_);
     GLuint t;
-    glCreateTextures(GL_TEXTURE_2D, 1, &t);
+    const GLenum target = dims == 3 ? GL_TEXTURE_3D : GL_TEXTURE_2D;
+    glCreateTextures(target, 1, &t);
     table_ = gl::Texture(t);
-    glTextureStorage2D(t, 1, GL_R32F, size_, size_);
-    glTextureSubImage2D(t, 0, 0, 0, size_, size_, GL_RED, GL_FLOAT, table.data());
+    if (dims == 3) {
+      glTextureStorage3D(t, 1, GL_R32F, size_, size_, size_);
+      glTextureSubImage3D(t, 0, 0, 0, 0, size_, size_, size_, GL_RED, GL_FLOAT, table.data());
+    } else {
+      glTextureStorage2D(t, 1, GL_R32F, size_, size_);
+      glTextureSubImage2D(t, 0, 0, 0, size_, size_, GL_RED, GL_FLOAT, table.data());
+    }
     glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glTextureParameteri(t, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTextureParameteri(t, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(t, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
   }
   void bind(unsigned program, int first_unit) const override {
     glBindTextureUnit(first_unit, table_.get());
@@ -38,14 +51,22 @@ class Fuzzy final : public Technique {
  private:
   FuzzyTechniqueOptions options_;
   gl::Texture table_;
+  std::string glsl_;
   int size_ = 0;
 };
 }  // namespace
 std::unique_ptr<Technique> make_fuzzy_technique(const Parameters& p) { return std::make_unique<Fuzzy>(p); }
 
+int FuzzyTechniqueOptions::default_table_size(int dimensions) {
+  // 129 = 128 + 1 and 33 = 32 + 1 both put the paper terms' breakpoints (multiples of 1/4) on
+  // texel centres; 33^3 keeps a 3D bake at 36k evaluations instead of 129^3 = 2.1M.
+  return dimensions >= 3 ? 33 : 129;
+}
+
 FuzzyTechniqueOptions FuzzyTechniqueOptions::read(const Parameters& p) {
   FuzzyTechniqueOptions o;
   o.fis = p.file("fis");
+  o.table_size_set = p.has("fis_table_size");
   o.table_size = p.integer("fis_table_size", o.table_size, 1, 4096, "a positive integer <= 4096");
   return o;
 }

@@ -1,13 +1,37 @@
-// Fuzzy Soft Shadow (paper, "Fuzzy Soft Shadow"): the point's visibility m/n and its
-// normalised distance from the occluder go through the Mamdani system, baked into a table
-// (visibility along x, distance along y, texel centres on the grid points i / (size - 1)).
+// Fuzzy Soft Shadow (paper, "Fuzzy Soft Shadow"): the point's features (visibility m/n, its
+// normalised distance from the occluder, and whatever else the loaded system names; generated
+// from src/fuzzy/features.cpp just before this file) go through the Mamdani system, baked into
+// a 2D or 3D table (one axis per feature in registry order, texel centres on the grid points
+// i / (size - 1)).
+#if FSS_FUZZY_DIMENSIONS == 3
+uniform sampler3D fss_fuzzy_table;
+#else
 uniform sampler2D fss_fuzzy_table;
+#endif
 
-float fss_fuzzy_lookup(float v, float d) {
-  // Bilinear interpolation by hand from texelFetch, the same arithmetic as
-  // FuzzySystem::sample_table, so the ends of the table are reproduced exactly.
+// Multilinear interpolation by hand from texelFetch, the same arithmetic as
+// FuzzySystem::sample_table (x first, then y, then z), so the ends of the table are reproduced
+// exactly.
+float fss_fuzzy_lookup(FSS_FUZZY_VEC x) {
+#if FSS_FUZZY_DIMENSIONS == 3
   int size = textureSize(fss_fuzzy_table, 0).x;
-  vec2 t = clamp(vec2(v, d), 0.0, 1.0) * float(size - 1);
+  vec3 t = clamp(x, 0.0, 1.0) * float(size - 1);
+  ivec3 i0 = min(ivec3(floor(t)), ivec3(size - 2));
+  vec3 f = t - vec3(i0);
+  float c000 = texelFetch(fss_fuzzy_table, i0, 0).r;
+  float c100 = texelFetch(fss_fuzzy_table, i0 + ivec3(1, 0, 0), 0).r;
+  float c010 = texelFetch(fss_fuzzy_table, i0 + ivec3(0, 1, 0), 0).r;
+  float c110 = texelFetch(fss_fuzzy_table, i0 + ivec3(1, 1, 0), 0).r;
+  float c001 = texelFetch(fss_fuzzy_table, i0 + ivec3(0, 0, 1), 0).r;
+  float c101 = texelFetch(fss_fuzzy_table, i0 + ivec3(1, 0, 1), 0).r;
+  float c011 = texelFetch(fss_fuzzy_table, i0 + ivec3(0, 1, 1), 0).r;
+  float c111 = texelFetch(fss_fuzzy_table, i0 + ivec3(1, 1, 1), 0).r;
+  float z0 = mix(mix(c000, c100, f.x), mix(c010, c110, f.x), f.y);
+  float z1 = mix(mix(c001, c101, f.x), mix(c011, c111, f.x), f.y);
+  return mix(z0, z1, f.z);
+#else
+  int size = textureSize(fss_fuzzy_table, 0).x;
+  vec2 t = clamp(x, 0.0, 1.0) * float(size - 1);
   ivec2 i0 = min(ivec2(floor(t)), ivec2(size - 2));
   vec2 f = t - vec2(i0);
   float a = texelFetch(fss_fuzzy_table, i0, 0).r;
@@ -15,9 +39,11 @@ float fss_fuzzy_lookup(float v, float d) {
   float c = texelFetch(fss_fuzzy_table, i0 + ivec2(0, 1), 0).r;
   float e = texelFetch(fss_fuzzy_table, i0 + ivec2(1, 1), 0).r;
   return mix(mix(a, b, f.x), mix(c, e, f.x), f.y);
+#endif
 }
 
 void fss_technique(vec3 P, vec3 N, out float shadow, out float visibility, out float distance) {
-  fss_visibility(P, N, visibility, distance);
-  shadow = fss_fuzzy_lookup(visibility, distance);
+  FssAccum a = fss_accum_parts(P, N);
+  fss_accum_end(a, visibility, distance);  // the AOVs stay visibility and distance
+  shadow = fss_fuzzy_lookup(fss_fuzzy_features(P, N, a));
 }

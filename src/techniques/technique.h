@@ -26,6 +26,9 @@ class Technique {
   virtual std::vector<LightPart> parts(const Scene& scene) const = 0;
   // Embedded GLSL files (e.g. "src/techniques/sampled.glsl") defining fss_technique.
   virtual std::vector<std::string> shader_files() const = 0;
+  // GLSL the technique builds in prepare() (the fuzzy technique: its system's features, from
+  // src/fuzzy/features.cpp), compiled after visibility.glsl and before shader_files().
+  virtual std::string generated_glsl() const { return {}; }
   // Creates the technique's GL resources; called once with the renderer's context current.
   virtual void prepare(const Scene& /*scene*/) {}
   // Binds its uniforms and textures to `program`, using texture units from `first_unit` on.

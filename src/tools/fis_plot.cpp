@@ -126,29 +126,43 @@ void plot_fuzzy_system(const FuzzySystem& system, const std::filesystem::path& p
   auto inputs = system.inputs();
   auto output = system.output();
 
-  // Control surface: the table the renderer bakes; points where no rule fires are marked.
-  auto table = system.bake(table_size);
-  std::string surface, nan_points;
-  int nan_count = 0;
-  for (int j = 0; j < table_size; ++j) {
-    for (int i = 0; i < table_size; ++i) {
-      double v = static_cast<double>(i) / (table_size - 1), d = static_cast<double>(j) / (table_size - 1);
-      surface += fmt::format("{:.6f} {:.6f} {:.6f}\n", v, d, table[static_cast<std::size_t>(j) * table_size + i]);
-      if (std::isnan(system.evaluate_raw(v, d))) {
-        nan_points += fmt::format("{:.6f} {:.6f}\n", v, d);
-        ++nan_count;
+  // Control surfaces over (axis 0, axis 1): the values the renderer bakes; points where no
+  // rule fires are marked. A three-input system gets one surface per slice of its third input.
+  const int dims = system.dimensions();
+  const std::vector<double> third = dims == 3 ? std::vector<double>{0.0, 0.5, 1.0}
+                                              : std::vector<double>{};
+  const std::size_t n_maps = third.empty() ? 1 : third.size();
+  std::vector<int> nan_counts(n_maps, 0);
+  auto at = [&](double v, double d, std::size_t map) {
+    std::vector<double> x = {v, d};
+    if (!third.empty()) x.push_back(third[map]);
+    return x;
+  };
+  for (std::size_t m = 0; m < n_maps; ++m) {
+    std::string surface, nan_points;
+    for (int j = 0; j < table_size; ++j) {
+      for (int i = 0; i < table_size; ++i) {
+        double v = static_cast<double>(i) / (table_size - 1), d = static_cast<double>(j) / (table_size - 1);
+        auto x = at(v, d, m);
+        surface += fmt::format("{:.6f} {:.6f} {:.6f}\n", v, d, system.evaluate(x));
+        if (std::isnan(system.evaluate_raw(x))) {
+          nan_points += fmt::format("{:.6f} {:.6f}\n", v, d);
+          ++nan_counts[m];
+        }
       }
+      surface += "\n";
     }
-    surface += "\n";
+    write_text(dir / fmt::format("surface{}.dat", m), surface);
+    write_text(dir / fmt::format("nan{}.dat", m), nan_points.empty() ? std::string("-1 -1\n") : nan_points);
   }
-  write_text(dir / "surface.dat", surface);
-  write_text(dir / "nan.dat", nan_points.empty() ? std::string("-1 -1\n") : nan_points);
 
+  // Slices at fixed distances (at the middle slice of a third input).
+  const std::size_t slice_map = n_maps / 2;
   std::string slices;
   for (int s = 0; s < kSliceSamples; ++s) {
     double v = static_cast<double>(s) / (kSliceSamples - 1);
     slices += fmt::format("{:.6f}", v);
-    for (double d : kSliceDistances) slices += fmt::format(" {:.6f}", system.evaluate(v, d));
+    for (double d : kSliceDistances) slices += fmt::format(" {:.6f}", system.evaluate(at(v, d, slice_map)));
     slices += "\n";
   }
   write_text(dir / "slices.dat", slices);
@@ -163,40 +177,56 @@ void plot_fuzzy_system(const FuzzySystem& system, const std::filesystem::path& p
                                               system.name())));
   gp += "set grid lc rgb '#dddddd'\nset key off\n";
   gp += "set lmargin 9\nset rmargin 3\nset tmargin 2\nset bmargin 4\n";
-  const char* roles[] = {"input", "input", "output"};
-  for (int k = 0; k < 3; ++k) {
-    const auto& var = k < 2 ? inputs[k] : output;
-    gp += fmt::format("set origin {:.4f},0.48\nset size 0.3333,0.48\n", k / 3.0);
-    gp += fmt::format("set title {}\n", gnuplot_quote(fmt::format("{} {}", roles[k], var.name)));
+  // Top row: one membership panel per input, then the output.
+  const int panels = dims + 1;
+  for (int k = 0; k < panels; ++k) {
+    const bool is_output = k == dims;
+    const auto& var = is_output ? output : inputs[static_cast<std::size_t>(k)];
+    gp += fmt::format("set origin {:.4f},0.48\nset size {:.4f},0.48\n", static_cast<double>(k) / panels,
+                      1.0 / panels);
+    gp += fmt::format("set title {}\n", gnuplot_quote(fmt::format("{} {}", is_output ? "output" : "input", var.name)));
     gp += fmt::format("set xlabel {}\nset ylabel 'membership'\n", gnuplot_quote(var.name));
     gp += fmt::format("set xrange [{}:{}]\nset yrange [0:1.32]\nset ytics 0,0.25,1\n", var.minimum,
                       var.maximum);
-    gp += membership_panel(system, k < 2 ? k : -1, var, dir);
+    gp += membership_panel(system, is_output ? -1 : k, var, dir);
   }
 
-  // Heat map of the baked table.
-  gp += "set origin 0,0\nset size 0.5,0.48\nset lmargin 10\nset rmargin 14\nset bmargin 3.5\nset key off\n";
-  gp += fmt::format("set title {}\n",
-                    gnuplot_quote(fmt::format("shadow(visibility, distance), {0}x{0} table{1}",
-                                              table_size,
-                                              nan_count ? fmt::format(", {} points fire no rule "
-                                                                      "(crosses, shadow 0)",
-                                                                      nan_count)
-                                                        : std::string(", every point fires a rule"))));
-  gp += fmt::format("set xlabel {}\nset ylabel {}\n", gnuplot_quote(inputs[0].name + " (0..1)"),
-                    gnuplot_quote(inputs[1].name + " (0..1)"));
-  gp += "set xrange [0:1]\nset yrange [0:1]\nset ytics 0,0.25,1\nset xtics 0,0.25,1\n";
-  gp += "set cbrange [0:1]\nset cblabel 'shadow (0 = lit, 1 = umbra)'\nset cbtics 0,0.25,1\n";
-  gp += "set palette defined (0 '#fffbe6', 0.3 '#f4a259', 0.65 '#8c3b5e', 1 '#0b0b1f')\n";
-  gp += "unset grid\n";
-  gp += fmt::format("plot {} using 1:2:3 with image, {} using 1:2 with points pt 2 ps 0.5 lc rgb "
-                    "'#00c0ff'\n",
-                    gnuplot_quote((dir / "surface.dat").string()),
-                    gnuplot_quote((dir / "nan.dat").string()));
+  // Heat maps of the surfaces: half the bottom row, shared among the slices of a third input.
+  const double map_width = 0.5 / static_cast<double>(n_maps) * (n_maps > 1 ? 1.5 : 1.0);
+  for (std::size_t m = 0; m < n_maps; ++m) {
+    gp += fmt::format("set origin {:.4f},0\nset size {:.4f},0.48\nset lmargin 10\nset rmargin {}\nset bmargin 3.5\nset key off\n",
+                      m * map_width, map_width, n_maps > 1 ? 3 : 14);
+    std::string what = third.empty()
+                           ? fmt::format("shadow({}, {}), {}x{} grid", inputs[0].name, inputs[1].name,
+                                         table_size, table_size)
+                           : fmt::format("{} = {}", inputs[2].name, third[m]);
+    gp += fmt::format("set title {}\n",
+                      gnuplot_quote(what + (nan_counts[m] ? fmt::format(", {} points fire no rule "
+                                                                        "(crosses, shadow 0)",
+                                                                        nan_counts[m])
+                                                          : std::string(", every point fires a rule"))));
+    gp += fmt::format("set xlabel {}\nset ylabel {}\n", gnuplot_quote(inputs[0].name + " (0..1)"),
+                      gnuplot_quote(inputs[1].name + " (0..1)"));
+    gp += "set xrange [0:1]\nset yrange [0:1]\nset ytics 0,0.25,1\nset xtics 0,0.25,1\n";
+    gp += "set cbrange [0:1]\nset cblabel 'shadow (0 = lit, 1 = umbra)'\nset cbtics 0,0.25,1\n";
+    gp += "set palette defined (0 '#fffbe6', 0.3 '#f4a259', 0.65 '#8c3b5e', 1 '#0b0b1f')\n";
+    gp += m + 1 == n_maps ? "set colorbox\n" : "unset colorbox\n";
+    gp += "unset grid\n";
+    gp += fmt::format("plot {} using 1:2:3 with image, {} using 1:2 with points pt 2 ps 0.5 lc rgb "
+                      "'#00c0ff'\n",
+                      gnuplot_quote((dir / fmt::format("surface{}.dat", m)).string()),
+                      gnuplot_quote((dir / fmt::format("nan{}.dat", m)).string()));
+  }
 
   // Slices through the surface at fixed distances.
-  gp += "set origin 0.5,0\nset size 0.5,0.48\nset lmargin 9\nset rmargin 3\nset grid lc rgb '#dddddd'\nunset colorbox\n";
-  gp += "set title 'shadow against visibility at fixed distances (direct evaluation)'\n";
+  const double slice_x = n_maps * map_width;
+  gp += fmt::format("set origin {:.4f},0\nset size {:.4f},0.48\nset lmargin 9\nset rmargin 3\nset grid lc rgb '#dddddd'\nunset colorbox\n",
+                    slice_x, 1.0 - slice_x);
+  gp += fmt::format("set title {}\n",
+                    gnuplot_quote(third.empty()
+                                      ? std::string("shadow against visibility at fixed distances (direct evaluation)")
+                                      : fmt::format("shadow against visibility, {} = {}", inputs[2].name,
+                                                    third[slice_map])));
   gp += "set xlabel 'visibility'\nset ylabel 'shadow'\nset yrange [-0.02:1.02]\n";
   gp += "set key inside top right vertical font ',10'\n";
   gp += "plot ";

@@ -55,12 +55,14 @@ float fss_normalised_distance(int i, float blocker_depth, float receiver_depth) 
 
 // Weighted sums over the parts: visibility v = m / n (weighted by the parts' shares of the
 // light) and the distance from the occluders averaged over the blocked parts (1 when nothing
-// blocks). Every technique that loops over parts accumulates through these.
+// blocks). Every technique that loops over parts accumulates through these. dist_min and
+// dist_max bound the blocked parts' normalised distances (the distance_spread feature,
+// src/fuzzy/features.cpp).
 struct FssAccum {
-  float seen, total, dist_sum, blocked_sum;
+  float seen, total, dist_sum, blocked_sum, dist_min, dist_max;
 };
 
-FssAccum fss_accum_begin() { return FssAccum(0.0, 0.0, 0.0, 0.0); }
+FssAccum fss_accum_begin() { return FssAccum(0.0, 0.0, 0.0, 0.0, 1.0, 0.0); }
 
 void fss_accum_add(inout FssAccum a, int i, float v, float blocker_depth, float receiver_depth) {
   float w = fss_parts[i].forward.w;
@@ -68,8 +70,11 @@ void fss_accum_add(inout FssAccum a, int i, float v, float blocker_depth, float 
   a.total += w;
   float b = w * (1.0 - v);
   if (b > 0.0) {
-    a.dist_sum += b * fss_normalised_distance(i, blocker_depth, receiver_depth);
+    float nd = fss_normalised_distance(i, blocker_depth, receiver_depth);
+    a.dist_sum += b * nd;
     a.blocked_sum += b;
+    a.dist_min = min(a.dist_min, nd);
+    a.dist_max = max(a.dist_max, nd);
   }
 }
 
@@ -79,13 +84,18 @@ void fss_accum_end(FssAccum a, out float visibility, out float distance) {
   distance = a.blocked_sum > 0.0 ? a.dist_sum / a.blocked_sum : 1.0;
 }
 
-// The point's visibility and distance over every part (paper: m and dist).
-void fss_visibility(vec3 P, vec3 N, out float visibility, out float distance) {
+// The accumulator over every part of the point's lookups.
+FssAccum fss_accum_parts(vec3 P, vec3 N) {
   FssAccum a = fss_accum_begin();
   for (int i = 0; i < fss_part_count; ++i) {
     float zb, zr;
     float v = fss_part_visibility(i, P, N, zb, zr);
     fss_accum_add(a, i, v, zb, zr);
   }
-  fss_accum_end(a, visibility, distance);
+  return a;
+}
+
+// The point's visibility and distance over every part (paper: m and dist).
+void fss_visibility(vec3 P, vec3 N, out float visibility, out float distance) {
+  fss_accum_end(fss_accum_parts(P, N), visibility, distance);
 }

@@ -42,6 +42,10 @@ FitComparison compare_fit(const FuzzySystem& start, const FuzzySystem& fitted,
                           const FitScene& scene, const Frame& sampled_4n);
 
 // The shadow the system gives on the scene's pixels (0 outside the mask), baked at `table`.
+// The fit reads the features from the GPU's AOVs, which hold visibility and distance only:
+// throws InputError naming the file and the feature for a system that reads any other.
+void require_fit_features(const FuzzySystem& fis);
+
 std::vector<float> fuzzy_shadow(const FuzzySystem& fis, const FitScene& scene, int table);
 // Penumbra RMSE of that shadow against the reference.
 double fuzzy_penumbra_rmse(const FuzzySystem& fis, const FitScene& scene, int table);

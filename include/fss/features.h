@@ -1,0 +1,33 @@
+#pragma once
+// The per-point features a fuzzy system can read (docs/fuzzy-system.md, "Inputs"). Every
+// InputVariable of a system is bound by its name to one of these; the fuzzy technique computes
+// only the features the loaded system names. The registry itself is src/fuzzy/features.cpp.
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace fss {
+
+struct Feature {
+  std::string_view name;
+  // One line for messages and docs: what the number means.
+  std::string_view meaning;
+  // GLSL body of `float fss_feature_<name>(vec3 P, vec3 N, FssAccum a)`, where `a` is the
+  // accumulator over every part (src/visibility/visibility.glsl) and P, N the receiving point.
+  std::string_view glsl;
+};
+
+// Every feature is a number in [0, 1]; a system's variable range is mapped linearly onto it.
+// Registry order is also the order of the baked table's axes (visibility first).
+const std::vector<Feature>& features();
+// Index of `name` in features(), or nullopt.
+std::optional<std::size_t> find_feature(std::string_view name);
+// "visibility, distance, ..." for messages.
+std::string feature_names();
+// GLSL defining fss_feature_<name> for each of `used` (indices into features(), in that order)
+// and `FSS_FUZZY_VEC fss_fuzzy_features(vec3 P, vec3 N, FssAccum a)` returning them in that
+// order, with FSS_FUZZY_DIMENSIONS and FSS_FUZZY_VEC (float, vec2, vec3) defined.
+std::string features_glsl(const std::vector<std::size_t>& used);
+
+}  // namespace fss

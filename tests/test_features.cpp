@@ -1,0 +1,245 @@
+// Claims about the feature registry (include/fss/features.h) and fuzzy systems that bind their
+// inputs to it by name: loading, N-D evaluation and tables, and rendering a three-input system.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "fss/error.h"
+#include "fss/features.h"
+#include "fss/fuzzy.h"
+#include "fss/renderer.h"
+#include "test_util.h"
+
+namespace {
+
+using fss::FuzzySystem;
+
+std::string input_error_of(const std::string& text, const std::string& name) {
+  try {
+    FuzzySystem::parse(text, "fll", name);
+  } catch (const fss::InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError for " << name;
+  return {};
+}
+
+// kThreeInputFll with its input blocks in another order: distance_spread, visibility, distance.
+std::string reordered_three_input_fll() {
+  std::string text = fss::test::kThreeInputFll;
+  auto block = [&](const std::string& var) {
+    auto a = text.find("InputVariable: " + var + "\n");
+    auto b = text.find("\nInputVariable: ", a + 1);
+    if (b == std::string::npos) b = text.find("\nOutputVariable: ", a + 1);
+    return text.substr(a, b + 1 - a);
+  };
+  std::string v = block("visibility"), d = block("distance"), s = block("distance_spread");
+  auto head = text.substr(0, text.find("InputVariable: "));
+  auto tail = text.substr(text.find("OutputVariable: "));
+  return head + s + v + d + tail;
+}
+
+}  // namespace
+
+TEST(FeatureRegistry, NamesAreUniqueVisibilityFirstAndEveryEntryComplete) {
+  const auto& all = fss::features();
+  ASSERT_GE(all.size(), 3u);
+  EXPECT_EQ(all[0].name, "visibility");  // the normalisation axis (docs/fuzzy-system.md)
+  EXPECT_EQ(all[1].name, "distance");
+  std::set<std::string_view> names;
+  for (const auto& f : all) {
+    EXPECT_TRUE(names.insert(f.name).second) << f.name << " twice";
+    EXPECT_FALSE(f.meaning.empty()) << f.name;
+    EXPECT_NE(f.glsl.find("return"), std::string_view::npos) << f.name;
+    EXPECT_EQ(fss::find_feature(f.name), static_cast<std::size_t>(&f - all.data()));
+  }
+  EXPECT_FALSE(fss::find_feature("colour"));
+  EXPECT_EQ(fss::feature_names().rfind("visibility, distance, distance_spread", 0), 0u)
+      << fss::feature_names();
+}
+
+TEST(FeatureRegistry, GeneratedGlslDefinesOnlyTheNamedFeaturesInOrder) {
+  const std::string two = fss::features_glsl({0, 1});
+  EXPECT_NE(two.find("#define FSS_FUZZY_DIMENSIONS 2"), std::string::npos) << two;
+  EXPECT_NE(two.find("return FSS_FUZZY_VEC(fss_feature_visibility(P, N, a), "
+                     "fss_feature_distance(P, N, a))"),
+            std::string::npos)
+      << two;
+  EXPECT_EQ(two.find("distance_spread"), std::string::npos) << two;
+  const std::string three = fss::features_glsl({0, 1, 2});
+  EXPECT_NE(three.find("#define FSS_FUZZY_VEC vec3"), std::string::npos) << three;
+  EXPECT_NE(three.find("float fss_feature_distance_spread("), std::string::npos) << three;
+}
+
+// An input that names no feature is bad input naming the file, the variable and the known
+// features (tests/data/fuzzy/three_inputs.fll has an input "colour").
+TEST(FuzzyFeatures, UnknownInputNameListsTheKnownFeatures) {
+  const auto file = std::filesystem::path(FSS_SOURCE_DIR) / "tests/data/fuzzy/three_inputs.fll";
+  std::string msg;
+  try {
+    FuzzySystem::load(file);
+  } catch (const fss::InputError& e) {
+    msg = e.what();
+  }
+  EXPECT_EQ(msg, file.string() + ": input variable 'colour' names no feature; known features: " +
+                     fss::feature_names());
+}
+
+TEST(FuzzyFeatures, CountDuplicatesAndMissingVisibilityAreInputErrors) {
+  std::string text = fss::test::kThreeInputFll;
+  const std::string extra = "InputVariable: colour\n  range: 0 1\n  term: red Triangle 0 0 1\n";
+  std::string four = text;
+  four.insert(four.find("OutputVariable:"), extra);
+  EXPECT_NE(input_error_of(four, "four.fll")
+                .find("four.fll: expected 2 to 3 input variables, each named after a feature"),
+            std::string::npos);
+
+  // Without rules: the names are checked before fuzzylite's readiness.
+  auto minimal = [](const std::string& a, const std::string& b) {
+    return "Engine: m\nInputVariable: " + a + "\n  range: 0 1\n  term: t Ramp 1 0\nInputVariable: " +
+           b + "\n  range: 0 1\n  term: t Ramp 1 0\nOutputVariable: shadow\n  range: 0 1\n  term: "
+           "lit Triangle 0 0 1\n";
+  };
+  EXPECT_EQ(input_error_of(minimal("visibility", "visibility"), "twice.fll"),
+            "twice.fll: input variable 'visibility' appears twice");
+  EXPECT_EQ(input_error_of(minimal("distance", "distance_spread"), "novis.fll"),
+            "novis.fll: needs an input variable named 'visibility' (the shadow is normalised "
+            "along it)");
+}
+
+// Axes follow the registry, not the file: a file listing distance_spread first evaluates and
+// bakes the same, and reports its inputs in registry order.
+TEST(FuzzyFeatures, AxesFollowTheRegistryWhateverTheFileOrder) {
+  auto a = FuzzySystem::parse(fss::test::kThreeInputFll, "fll", "three.fll");
+  auto b = FuzzySystem::parse(reordered_three_input_fll(), "fll", "reordered.fll");
+  ASSERT_EQ(a.dimensions(), 3);
+  ASSERT_EQ(b.dimensions(), 3);
+  EXPECT_EQ(b.features(), (std::vector<std::size_t>{0, 1, 2}));
+  auto in = b.inputs();
+  ASSERT_EQ(in.size(), 3u);
+  EXPECT_EQ(in[0].name, "visibility");
+  EXPECT_EQ(in[2].name, "distance_spread");
+  EXPECT_EQ(a.bake(9), b.bake(9));
+}
+
+// Three inputs: exact ends on a grid of the other two, a 3D table equal to evaluate at its
+// nodes, the lookup reproducing the nodes and lying between them, and a real third axis.
+TEST(FuzzyFeatures, ThreeInputSystemEvaluatesAndBakes) {
+  auto fis = FuzzySystem::parse(fss::test::kThreeInputFll, "fll", "three.fll");
+  for (int j = 0; j <= 8; ++j)
+    for (int k = 0; k <= 8; ++k) {
+      const double lit[] = {1.0, j / 8.0, k / 8.0}, umbra[] = {0.0, j / 8.0, k / 8.0};
+      EXPECT_EQ(fis.evaluate(lit), 0.0) << j << " " << k;
+      EXPECT_EQ(fis.evaluate(umbra), 1.0) << j << " " << k;
+    }
+  const int size = 9;
+  auto table = fis.bake(size);
+  ASSERT_EQ(table.size(), 9u * 9u * 9u);
+  for (int k = 0; k < size; ++k)
+    for (int j = 0; j < size; ++j)
+      for (int i = 0; i < size; ++i) {
+        const double x[] = {i / 8.0, j / 8.0, k / 8.0};
+        const float want = static_cast<float>(fis.evaluate(x));
+        ASSERT_EQ(table[(static_cast<std::size_t>(k) * size + j) * size + i], want) << i << j << k;
+        EXPECT_NEAR(FuzzySystem::sample_table(table, size, x), want, 1e-7);
+      }
+  // Half-way between nodes the lookup is the mean of the two neighbours along that axis.
+  const double mid[] = {0.5, 0.5, 1.0 / 16.0}, lo[] = {0.5, 0.5, 0.0}, hi[] = {0.5, 0.5, 1.0 / 8.0};
+  EXPECT_NEAR(FuzzySystem::sample_table(table, size, mid),
+              0.5 * (FuzzySystem::sample_table(table, size, lo) + FuzzySystem::sample_table(table, size, hi)),
+              1e-7);
+  // The spread lightens a partly visible point near its occluder.
+  const double narrow[] = {0.5, 0.0, 0.0}, wide[] = {0.5, 0.0, 1.0};
+  EXPECT_GT(fis.evaluate(narrow), fis.evaluate(wide) + 0.1);
+  // The two-value shorthands refuse a three-input system.
+  EXPECT_THROW(fis.evaluate(0.5, 0.5), std::invalid_argument);
+}
+
+namespace {
+fss::Scene scene_with_system(const fss::test::TempDir& dir, const std::string& fll_text, int size) {
+  const auto file = dir / "system.fll";
+  std::ofstream(file) << fll_text;
+  fss::Scene s = fss::test::sphere_over_plane(size, 0.5f, 0.25f, 0.8f, 16, "fuzzy");
+  s.render.technique_options.set("fis", file.string());
+  return s;
+}
+
+// The invariants on the GPU: m = n gives exactly no shadow, m = 0 exactly full shadow. Returns
+// how many pixels are at either end (a failure is reported per wrong pixel, at most 5).
+int exact_ends(const fss::Frame& f) {
+  int ends = 0, wrong = 0;
+  for (std::size_t i = 0; i < f.shadow.size(); ++i) {
+    if (!f.mask[i] || (f.visibility[i] != 1.0f && f.visibility[i] != 0.0f)) continue;
+    ++ends;
+    const float want = f.visibility[i] == 1.0f ? 0.0f : 1.0f;
+    if (f.shadow[i] != want && wrong++ < 5)
+      ADD_FAILURE() << "pixel " << i << ": visibility " << f.visibility[i] << ", shadow " << f.shadow[i];
+  }
+  EXPECT_EQ(wrong, 0);
+  return ends;
+}
+}  // namespace
+
+// The paper's system with a third input that no rule reads: the GPU's 3D lookup at the AOVs'
+// visibility and distance equals the CPU's (the table is constant along the third axis), so
+// the axes and the generated GLSL line up; the ends stay exact.
+TEST(FuzzyFeatures, ThreeInputPaperSystemRendersAsItsTable) {
+  fss::test::gl_context();
+  fss::test::TempDir dir("fss_features");
+  std::string text = fss::test::slurp(std::filesystem::path(FSS_SOURCE_DIR) / "fis/paper.fll");
+  text.insert(text.find("OutputVariable:"),
+              "InputVariable: distance_spread\n  enabled: true\n  range: 0.000 1.000\n"
+              "  lock-range: true\n  term: any Rectangle 0.000 1.000\n");
+  fss::Scene s = scene_with_system(dir, text, 64);
+  fss::Frame f = fss::Renderer(s).render();
+  auto fis = FuzzySystem::load(dir / "system.fll");
+  ASSERT_EQ(fis.dimensions(), 3);
+  const int size = fss::FuzzyTechniqueOptions::default_table_size(3);
+  auto table = fis.bake(size);
+  double worst = 0.0;
+  const int ends = exact_ends(f);
+  int penumbra = 0;
+  for (std::size_t i = 0; i < f.shadow.size(); ++i) {
+    if (!f.mask[i]) continue;
+    const double x[] = {f.visibility[i], f.distance[i], 0.5};
+    worst = std::max(worst, std::abs(f.shadow[i] - FuzzySystem::sample_table(table, size, x)));
+    if (f.shadow[i] > 0.0f && f.shadow[i] < 1.0f) ++penumbra;
+  }
+  EXPECT_GT(ends, 0);
+  EXPECT_GT(penumbra, 20);
+  EXPECT_LT(worst, 1e-5);  // float on the GPU against double here
+}
+
+// A system whose third input matters renders with exact ends, and every shadow lies between
+// the table's values at the pixel's visibility and distance over the third axis's nodes (the
+// GPU's distance_spread is some value in [0, 1]); on some penumbra pixels it is not 0.
+TEST(FuzzyFeatures, ThreeInputSystemRendersWithExactEnds) {
+  fss::test::gl_context();
+  fss::test::TempDir dir("fss_features");
+  fss::Scene s = scene_with_system(dir, fss::test::kThreeInputFll, 64);
+  fss::Frame f = fss::Renderer(s).render();
+  auto fis = FuzzySystem::parse(fss::test::kThreeInputFll, "fll", "three.fll");
+  const int size = fss::FuzzyTechniqueOptions::default_table_size(3);
+  auto table = fis.bake(size);
+  const int ends = exact_ends(f);
+  int spread = 0;
+  for (std::size_t i = 0; i < f.shadow.size(); ++i) {
+    if (!f.mask[i]) continue;
+    double lo = 1.0, hi = 0.0;
+    for (int k = 0; k < size; ++k) {
+      const double x[] = {f.visibility[i], f.distance[i], k / (size - 1.0)};
+      const double t = FuzzySystem::sample_table(table, size, x);
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    ASSERT_GE(f.shadow[i], lo - 1e-5) << i;
+    ASSERT_LE(f.shadow[i], hi + 1e-5) << i;
+    const double zero[] = {f.visibility[i], f.distance[i], 0.0};
+    if (std::abs(f.shadow[i] - FuzzySystem::sample_table(table, size, zero)) > 1e-3) ++spread;
+  }
+  EXPECT_GT(ends, 0);
+  EXPECT_GT(spread, 0);
+}
