@@ -48,7 +48,9 @@ TEST(Eval, CliSmokeRunWritesEveryOutputAndReusesTheReference) {
                           out.string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const std::string csv = test::slurp(out / "results.csv");
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms,"
+            "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse");
   int lines = 0;
   for (char c : csv) lines += c == '\n';
   EXPECT_EQ(lines, 6);
@@ -61,10 +63,57 @@ TEST(Eval, CliSmokeRunWritesEveryOutputAndReusesTheReference) {
   const fs::path cached = out / "cache" / "tiny-reference-16.bin";
   ASSERT_TRUE(fs::exists(cached));
   const auto stamp = fs::last_write_time(cached);
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  // Again with the reference's noise: the first reference is reused, a second seed rendered.
+  ASSERT_EQ(std::system((cmd.substr(0, cmd.size() - 5) + " --reference-noise 2>&1").c_str()), 0);
   EXPECT_EQ(fs::last_write_time(cached), stamp);  // reused, not re-rendered
+  EXPECT_TRUE(fs::exists(out / "cache" / "tiny-reference-16-seed2.bin"));
+  const std::string noise = test::slurp(out / "reference_noise.csv");
+  EXPECT_EQ(noise.rfind("scene,reference_samples,penumbra_noise,", 0), 0u) << noise;
+  EXPECT_NE(noise.find("\ntiny,16,"), std::string::npos) << noise;
   for (auto& e : fs::directory_iterator(out))     // no temporaries left behind
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(Eval, AnalyticSceneTellsSampledPartCountsApartOnTheReceiver) {
+  // The shipped analytic scene with two occluders (a sphere and a box on the plane under a
+  // 0.8 m light), made small: 96x72 pixels, 1024² maps, 400 reference rays.
+  test::gl_context();
+  Scene scene = load_scene(fs::path(FSS_SOURCE_DIR) / "scenes/eval/analytic_overlap.toml");
+  scene.render.width = 96;
+  scene.render.height = 72;
+  scene.render.shadow_map_size = 1024;
+  const Frame ref = render_reference(scene, {.samples = 400, .seed = 1, .progress = false});
+  ASSERT_EQ(ref.receiver.size(), ref.mask.size());
+  for (std::size_t i = 0; i < ref.mask.size(); ++i)
+    ASSERT_TRUE(!ref.receiver[i] || ref.mask[i]) << "receiver pixel " << i << " outside the mask";
+  ShadowMetrics m[2];
+  const int parts[2] = {16, 64};
+  for (int k = 0; k < 2; ++k) {
+    Scene s = scene;
+    s.render.technique = "sampled";
+    s.render.parts = parts[k];
+    m[k] = compare_shadow(ref, Renderer(s).render());
+    std::printf("sampled:%d: receiver penumbra RMSE %.4f (%zu px), object %.4f (%zu px)\n", parts[k],
+                m[k].receiver.penumbra_rmse, m[k].receiver.penumbra_pixels, m[k].object.penumbra_rmse,
+                m[k].object.penumbra_pixels);
+    // Every pixel is counted once: on the receiver or on an object.
+    EXPECT_EQ(m[k].receiver.pixels + m[k].object.pixels, m[k].pixels);
+    EXPECT_EQ(m[k].receiver.penumbra_pixels + m[k].object.penumbra_pixels, m[k].penumbra_pixels);
+    EXPECT_GT(m[k].receiver.penumbra_pixels, 100u);
+    EXPECT_GT(m[k].object.pixels, 100u);
+    // ... so the squared errors add up to the whole's.
+    auto sq = [](double r, std::size_t n) { return r * r * double(n); };
+    EXPECT_NEAR(sq(m[k].receiver.rmse, m[k].receiver.pixels) + sq(m[k].object.rmse, m[k].object.pixels),
+                sq(m[k].rmse, m[k].pixels), 1e-6 * sq(m[k].rmse, m[k].pixels) + 1e-12);
+    EXPECT_NEAR(sq(m[k].receiver.penumbra_rmse, m[k].receiver.penumbra_pixels) +
+                    sq(m[k].object.penumbra_rmse, m[k].object.penumbra_pixels),
+                sq(m[k].penumbra_rmse, m[k].penumbra_pixels), 1e-6 * sq(m[k].penumbra_rmse, m[k].penumbra_pixels) + 1e-12);
+  }
+  // Four times the parts: the sampling error of a straight edge falls roughly with the number
+  // of parts along it (x2 here); the receiver's penumbra shows it (measured 0.030 -> 0.012,
+  // x0.39; the reference's own noise at 400 rays is about 0.003). The objects' error hardly
+  // moves (0.092 -> 0.086): it is not the light's sampling, which is why it is apart.
+  EXPECT_LT(m[1].receiver.penumbra_rmse, 0.6 * m[0].receiver.penumbra_rmse);
 }
 
 TEST(Eval, FitReducesThePenumbraError) {

@@ -24,6 +24,10 @@ struct Frame {
   std::vector<float> visibility;  // m / n, the weighted fraction of visible light parts
   std::vector<float> distance;    // normalised occluder distance (docs/fuzzy-system.md)
   std::vector<std::uint8_t> mask; // 1 where the receiver or an object is seen
+  // 1 where the receiver (the ground catching the shadow) is seen, 0 elsewhere; filled by the
+  // reference (fss/tools/reference.h) so that evaluation can tell errors on the receiver from
+  // errors on the objects themselves. Empty when not known (the GPU renderer).
+  std::vector<std::uint8_t> receiver;
 
   // Region of a pixel from its shadow: 0 lit (shadow 0), 1 penumbra, 2 umbra (shadow 1).
   int region(std::size_t i) const;

@@ -1,4 +1,4 @@
-// fss eval SCENE... [--techniques LIST] [--reference-samples N] [--frames N] -o DIR
+// fss eval SCENE... [--techniques LIST] [--reference-samples N] [--reference-noise] [--frames N] -o DIR
 #include <iostream>
 
 #include <fmt/format.h>
@@ -26,6 +26,8 @@ void add_eval_command(CLI::App& app) {
   auto* rs = cmd->add_option("--reference-samples", *ref_samples,
                              "rays per area light of the reference (default: each scene's reference_samples)");
   cmd->add_option("--frames", opt->frames, "timed frames per technique (median)")->capture_default_str();
+  cmd->add_flag("--reference-noise", opt->reference_noise,
+                "also render each reference with a second seed and report its noise (reference_noise.csv)");
   cmd->add_flag("--no-plots", [opt](std::int64_t) { opt->plots = false; }, "skip the gnuplot plots");
   cmd->add_option("-o,--output,--out", *out,
                   "output folder (created; the reference cache lives in OUT/cache; --out: older name)")

@@ -62,9 +62,9 @@ std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 1469598103934665603ull
 }
 
 // What the reference depends on: the scene's text, its meshes (path, size, time), the sample
-// count and the renderer's version.
-std::string reference_key(const Scene& scene, int samples) {
-  std::string k = fmt::format("fss-reference-v1 samples={} ", samples);
+// count, the seed and the renderer's version (v2: the Frame has a receiver mask).
+std::string reference_key(const Scene& scene, int samples, unsigned seed) {
+  std::string k = fmt::format("fss-reference-v2 samples={} seed={} ", samples, seed);
   if (!scene.file.empty() && fs::exists(scene.file)) k += read_text_file(scene.file);
   for (auto& o : scene.objects)
     if (!o.mesh.empty()) {
@@ -89,12 +89,16 @@ bool get(std::istream& in, std::vector<T>& v, std::size_t n) {
 }  // namespace
 
 void write_frame(const fs::path& path, const Frame& f, const std::string& key) {
-  std::string out = fmt::format("FSSFRAME1 {} {} {}\n", key, f.width, f.height);
+  std::string out = fmt::format("FSSFRAME2 {} {} {}\n", key, f.width, f.height);
   put(out, f.composite);
   put(out, f.shadow);
   put(out, f.visibility);
   put(out, f.distance);
   put(out, f.mask);
+  // Always the full size: a frame without a receiver mask stores zeros and reads back with one.
+  std::vector<std::uint8_t> receiver = f.receiver;
+  receiver.resize(f.mask.size(), 0);
+  put(out, receiver);
   write_file_atomic(path, out);
 }
 
@@ -104,17 +108,20 @@ bool read_frame(const fs::path& path, const std::string& key, Frame& f) {
   std::string magic, k;
   int w = 0, h = 0;
   in >> magic >> k >> w >> h;
-  if (magic != "FSSFRAME1" || k != key || w <= 0 || h <= 0 || in.get() != '\n') return false;
+  if (magic != "FSSFRAME2" || k != key || w <= 0 || h <= 0 || in.get() != '\n') return false;
   const std::size_t n = static_cast<std::size_t>(w) * h;
   f.width = w;
   f.height = h;
   return get(in, f.composite, 3 * n) && get(in, f.shadow, n) && get(in, f.visibility, n) &&
-         get(in, f.distance, n) && get(in, f.mask, n);
+         get(in, f.distance, n) && get(in, f.mask, n) && get(in, f.receiver, n);
 }
 
-Frame cached_reference(const Scene& scene, int samples, const fs::path& dir, bool* reused) {
-  const std::string key = reference_key(scene, samples);
-  const fs::path file = dir / fmt::format("{}-reference-{}.bin", scene.file.stem().string(), samples);
+Frame cached_reference(const Scene& scene, int samples, const fs::path& dir, bool* reused,
+                       unsigned seed) {
+  const std::string key = reference_key(scene, samples, seed);
+  const std::string stem = scene.file.stem().string();
+  const fs::path file = dir / (seed == 1 ? fmt::format("{}-reference-{}.bin", stem, samples)
+                                         : fmt::format("{}-reference-{}-seed{}.bin", stem, samples, seed));
   Frame f;
   if (read_frame(file, key, f) && f.width == scene.render.width && f.height == scene.render.height) {
     if (reused) *reused = true;
@@ -122,6 +129,7 @@ Frame cached_reference(const Scene& scene, int samples, const fs::path& dir, boo
   }
   ReferenceOptions o;
   o.samples = samples;
+  o.seed = seed;
   f = render_reference(scene, o);
   write_frame(file, f, key);
   if (reused) *reused = false;
@@ -215,18 +223,45 @@ void plot_quality_time(const fs::path& png, const std::string& scene, const std:
   commit_file(tmp_png, png);
 }
 
+// What results.md says about a scene's reference.
+struct ReferenceInfo {
+  int samples = 0;
+  std::optional<ShadowMetrics> noise;  // with --reference-noise
+};
+
 void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const std::string& gl,
-                   const std::map<std::string, int>& ref_samples) {
-  std::string csv = "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms\n";
-  for (auto& r : rows)
-    csv += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f}\n", r.scene, r.technique, r.parts,
-                       r.metrics.rmse, r.metrics.penumbra_rmse, r.metrics.max_error, r.metrics.ssim,
-                       r.gpu_ms);
+                   const std::map<std::string, ReferenceInfo>& refs) {
+  // The first eight columns are the older file's, so that readers of it keep working.
+  std::string csv =
+      "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms,"
+      "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse\n";
+  for (auto& r : rows) {
+    const ShadowMetrics& m = r.metrics;
+    csv += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.5f},{:.5f},{:.5f},{:.5f}\n",
+                       r.scene, r.technique, r.parts, m.rmse, m.penumbra_rmse, m.max_error, m.ssim,
+                       r.gpu_ms, m.receiver.rmse, m.receiver.penumbra_rmse, m.object.rmse,
+                       m.object.penumbra_rmse);
+  }
   write_file_atomic(out / "results.csv", csv);
+  bool any_noise = false;
+  std::string noise_csv =
+      "scene,reference_samples,penumbra_noise,receiver_penumbra_noise,object_penumbra_noise,"
+      "receiver_penumbra_pixels,object_penumbra_pixels\n";
+  for (auto& [scene, info] : refs)
+    if (info.noise) {
+      any_noise = true;
+      const ShadowMetrics& n = *info.noise;
+      noise_csv += fmt::format("{},{},{:.5f},{:.5f},{:.5f},{},{}\n", scene, info.samples, n.penumbra_rmse,
+                               n.receiver.penumbra_rmse, n.object.penumbra_rmse,
+                               n.receiver.penumbra_pixels, n.object.penumbra_pixels);
+    }
+  if (any_noise) write_file_atomic(out / "reference_noise.csv", noise_csv);
 
   std::string md = fmt::format(
       "# fss eval results\n\nGPU: {}\n\nErrors are on the shadow AOV over the reference's receiving pixels; "
-      "the penumbra is where the reference is strictly between 0 and 1. gpu_ms = median of the "
+      "the penumbra is where the reference is strictly between 0 and 1. *receiver* = pixels "
+      "showing the ground that catches the shadow, *object* = pixels on the objects themselves "
+      "(self-shadowing); each pixel is in one of the two. gpu_ms = median of the "
       "shadow + main pass GPU times (timer queries) over the timed frames, shadow maps re-rendered "
       "every frame.\n",
       gl);
@@ -234,15 +269,23 @@ void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const 
   for (auto& r : rows) {
     if (r.scene != current) {
       current = r.scene;
-      auto it = ref_samples.find(r.scene);
-      md += fmt::format("\n## {} (reference: {} rays per area light)\n\n", r.scene,
-                        it == ref_samples.end() ? 0 : it->second);
-      md += "| technique | maps | RMSE | penumbra RMSE | max error | SSIM | GPU ms |\n"
-            "|---|---:|---:|---:|---:|---:|---:|\n";
+      auto it = refs.find(r.scene);
+      const ReferenceInfo info = it == refs.end() ? ReferenceInfo{} : it->second;
+      std::string noise;
+      if (info.noise)
+        noise = fmt::format("; its noise, penumbra RMSE: {:.4f} (receiver {:.4f}, object {:.4f})",
+                            info.noise->penumbra_rmse, info.noise->receiver.penumbra_rmse,
+                            info.noise->object.penumbra_rmse);
+      md += fmt::format("\n## {} (reference: {} rays per area light{})\n\n", r.scene, info.samples, noise);
+      md += "| technique | maps | RMSE | penumbra RMSE | receiver RMSE | receiver penumbra RMSE "
+            "| object RMSE | object penumbra RMSE | max error | SSIM | GPU ms |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     }
-    md += fmt::format("| {} | {} | {:.4f} | {:.4f} | {:.3f} | {:.4f} | {:.2f} |\n", r.technique,
-                      r.parts, r.metrics.rmse, r.metrics.penumbra_rmse, r.metrics.max_error,
-                      r.metrics.ssim, r.gpu_ms);
+    const ShadowMetrics& m = r.metrics;
+    md += fmt::format("| {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.3f} | {:.4f} | {:.2f} |\n",
+                      r.technique, r.parts, m.rmse, m.penumbra_rmse, m.receiver.rmse,
+                      m.receiver.penumbra_rmse, m.object.rmse, m.object.penumbra_rmse, m.max_error,
+                      m.ssim, r.gpu_ms);
   }
   write_file_atomic(out / "results.md", md);
 }
@@ -263,17 +306,25 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
   for (auto& s : opt.scenes) scenes.push_back(load_scene(s));
 
   std::vector<EvalRow> rows;
-  std::map<std::string, int> ref_samples;
+  std::map<std::string, ReferenceInfo> refs;
   std::string gl = gl_renderer_string();
-  ProgressBar progress("eval", scenes.size() * (specs.size() + 1));
+  ProgressBar progress("eval", scenes.size() * (specs.size() + (opt.reference_noise ? 2 : 1)));
   for (auto& scene : scenes) {
     const std::string name = scene.file.stem().string();
     const int samples = opt.reference_samples.value_or(scene.render.reference_samples);
-    ref_samples[name] = samples;
+    refs[name].samples = samples;
     bool reused = false;
     Frame ref = cached_reference(scene, samples, cache, &reused);
     spdlog::info("{}: reference {}", name, reused ? "reused from the cache" : "rendered");
     progress.advance();
+    if (opt.reference_noise) {
+      Frame second = cached_reference(scene, samples, cache, &reused, 2);
+      refs[name].noise = reference_noise(ref, second);
+      spdlog::info("{}: second reference {}; reference noise (penumbra RMSE) {:.4f}, receiver {:.4f}", name,
+                   reused ? "reused from the cache" : "rendered", refs[name].noise->penumbra_rmse,
+                   refs[name].noise->receiver.penumbra_rmse);
+      progress.advance();
+    }
     std::vector<EvalRow> scene_rows;
     for (auto& spec : specs) {
       Scene s = scene;
@@ -308,7 +359,7 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
     }
     if (opt.plots) plot_quality_time(opt.out / fmt::format("{}-quality-time.png", name), name, scene_rows);
     rows.insert(rows.end(), scene_rows.begin(), scene_rows.end());
-    write_results(opt.out, rows, gl, ref_samples);  // after every scene: a partial run still reports
+    write_results(opt.out, rows, gl, refs);  // after every scene: a partial run still reports
   }
   progress.finish();
   return rows;

@@ -63,25 +63,53 @@ ShadowMetrics compare_shadow(const Frame& ref, const std::vector<float>& shadow)
   const std::size_t N = ref.shadow.size();
   if (shadow.size() != N)
     throw InputError(fmt::format("compare: reference has {} pixels, test {}", N, shadow.size()));
+  const bool split = !ref.receiver.empty();
+  if (split && ref.receiver.size() != N)
+    throw InputError(fmt::format("compare: reference has {} pixels but a receiver mask of {}", N,
+                                 ref.receiver.size()));
   ShadowMetrics m;
-  double sum = 0.0, psum = 0.0;
+  // Squared-error sums: [0] all, [1] receiver, [2] objects; each for all pixels and penumbra.
+  double sum[3] = {}, psum[3] = {};
+  std::size_t n[3] = {}, pn[3] = {};
   std::vector<float> a(N, 0.0f), b(N, 0.0f);
   for (std::size_t i = 0; i < N; ++i) {
     if (!ref.mask[i]) continue;
     a[i] = ref.shadow[i];
     b[i] = shadow[i];
     const double d = double(shadow[i]) - double(ref.shadow[i]);
-    sum += d * d;
+    const bool penumbra = ref.shadow[i] > 0.0f && ref.shadow[i] < 1.0f;
     m.max_error = std::max(m.max_error, std::abs(d));
-    ++m.pixels;
-    if (ref.shadow[i] > 0.0f && ref.shadow[i] < 1.0f) {
-      psum += d * d;
-      ++m.penumbra_pixels;
+    const int part = split ? (ref.receiver[i] ? 1 : 2) : -1;
+    for (int k = 0; k < 3; ++k) {
+      if (k != 0 && k != part) continue;
+      sum[k] += d * d;
+      ++n[k];
+      if (penumbra) {
+        psum[k] += d * d;
+        ++pn[k];
+      }
     }
   }
-  m.rmse = m.pixels ? std::sqrt(sum / m.pixels) : 0.0;
-  m.penumbra_rmse = m.penumbra_pixels ? std::sqrt(psum / m.penumbra_pixels) : 0.0;
+  auto root = [](double s, std::size_t c) { return c ? std::sqrt(s / c) : 0.0; };
+  m.pixels = n[0];
+  m.penumbra_pixels = pn[0];
+  m.rmse = root(sum[0], n[0]);
+  m.penumbra_rmse = root(psum[0], pn[0]);
+  RegionErrors* parts[3] = {nullptr, &m.receiver, &m.object};
+  for (int k = 1; k < 3; ++k) *parts[k] = {root(sum[k], n[k]), root(psum[k], pn[k]), n[k], pn[k]};
   m.ssim = ssim(a, b, ref.width, ref.height, ref.mask);
+  return m;
+}
+
+ShadowMetrics reference_noise(const Frame& a, const Frame& b) {
+  ShadowMetrics m = compare_shadow(a, b);
+  const double k = 1.0 / std::sqrt(2.0);
+  m.rmse *= k;
+  m.penumbra_rmse *= k;
+  for (RegionErrors* r : {&m.receiver, &m.object}) {
+    r->rmse *= k;
+    r->penumbra_rmse *= k;
+  }
   return m;
 }
 

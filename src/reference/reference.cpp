@@ -241,6 +241,7 @@ Frame render_reference(const PreparedScene& prepared, const ReferenceOptions& op
   f.visibility.assign(N, 0.0f);
   f.distance.assign(N, 0.0f);
   f.mask.assign(N, 0);
+  f.receiver.assign(N, 0);
   // The photograph at the output size, as the rasteriser draws it.
   std::copy(prepared.background.pixels.begin(), prepared.background.pixels.end(),
             f.composite.begin());
@@ -317,6 +318,7 @@ Frame render_reference(const PreparedScene& prepared, const ReferenceOptions& op
         if (blocked_sum >= 1.0f - 1e-6f) shadow = 1.0f;
         if (blocked_sum == 0.0f) shadow = 0.0f;
         f.mask[pix] = 1;
+        f.receiver[pix] = g.receiver ? 1 : 0;
         f.shadow[pix] = shadow;
         f.visibility[pix] = 1.0f - shadow;
         f.distance[pix] = blocked_sum > 0.0f ? dist_sum / blocked_sum : 1.0f;

@@ -12,6 +12,12 @@
 
 namespace fss {
 
+// RMSE over one set of pixels and over its penumbra part.
+struct RegionErrors {
+  double rmse = 0.0, penumbra_rmse = 0.0;  // 0 when the set (or its penumbra) is empty
+  std::size_t pixels = 0, penumbra_pixels = 0;
+};
+
 // Errors of a shadow image against the reference's, over the reference's receiving pixels
 // (mask 1). The penumbra is where the reference is strictly between 0 and 1.
 struct ShadowMetrics {
@@ -20,6 +26,11 @@ struct ShadowMetrics {
   double max_error = 0.0;      // largest absolute error over receiving pixels
   double ssim = 1.0;           // mean SSIM (Wang et al. 2004) over receiving pixels
   std::size_t pixels = 0, penumbra_pixels = 0;
+  // The same pixels split by what they show, from the reference's receiver mask
+  // (Frame::receiver): the ground that catches the shadow, and the objects themselves
+  // (self-shadowing, terminator). Each pixel is in exactly one of them, so their pixel counts
+  // add up to the totals; both stay empty when the reference has no receiver mask.
+  RegionErrors receiver, object;
 };
 
 // RMSE of a - b over the pixels where mask is nonzero (every pixel when mask is empty).
@@ -44,11 +55,18 @@ struct TechniqueSpec {
 // Throws InputError for a malformed spec or unknown technique.
 TechniqueSpec parse_technique_spec(const std::string& spec);
 
-// The reference of `scene` with `samples` rays per area light, read from `cache_dir` when a
-// file there was made from the same scene text, meshes and sample count, else rendered and
-// stored there (atomically). `reused` says which.
+// The reference of `scene` with `samples` rays per area light and random `seed`
+// (ReferenceOptions::seed), read from `cache_dir` when a file there was made from the same
+// scene text, meshes, sample count and seed, else rendered and stored there (atomically).
+// `reused` says which.
 Frame cached_reference(const Scene& scene, int samples, const std::filesystem::path& cache_dir,
-                       bool* reused = nullptr);
+                       bool* reused = nullptr, unsigned seed = 1);
+// The reference's own noise, from two references of the same scene with different seeds:
+// their errors are independent with equal spread, so RMSE(a, b) / sqrt(2) estimates the RMSE
+// of either one against the exact blocked fraction. Reported as ShadowMetrics fields (rmse,
+// penumbra_rmse, receiver, object; over a's pixels and penumbra); max_error and ssim are a's
+// against b's, not divided.
+ShadowMetrics reference_noise(const Frame& a, const Frame& b);
 // Binary AOV dump (all of a Frame) and back; read returns false when the file is missing or
 // its key differs.
 void write_frame(const std::filesystem::path& path, const Frame& f, const std::string& key);
@@ -62,6 +80,9 @@ struct EvalOptions {
   int frames = 20;                       // timed frames per technique (median taken)
   int warmup = 3;                        // untimed frames first
   bool plots = true;                     // quality-versus-time PNGs through gnuplot
+  // Also render each reference with a second seed and report its noise (reference_noise):
+  // results.md's scene headings and reference_noise.csv. Doubles the reference time.
+  bool reference_noise = false;
 };
 
 struct EvalRow {
@@ -72,7 +93,8 @@ struct EvalRow {
   double gpu_ms = 0.0;     // median of shadow + main pass GPU time
 };
 
-// Renders and measures everything, writes results.csv, results.md, heat maps
+// Renders and measures everything, writes results.csv, results.md (and reference_noise.csv
+// when asked), heat maps
 // (<scene>-<technique>-error.png) and plots (<scene>-quality-time.png) into options.out.
 // Needs a current GL context (fss::HeadlessContext).
 std::vector<EvalRow> run_eval(const EvalOptions& options);

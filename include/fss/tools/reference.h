@@ -21,7 +21,8 @@ struct ReferenceOptions {
 
 // Renders `scene` at its [render] size. The Frame has the same meaning as Renderer::render():
 // shadow, visibility = 1 - shadow, distance (the GPU's normalisation, docs/fuzzy-system.md),
-// mask and the composite with the GPU's shading model. Uses every core (TBB); the result does
+// mask and the composite with the GPU's shading model, plus Frame::receiver (which pixels see
+// the receiver), which the GPU does not fill. Uses every core (TBB); the result does
 // not depend on the number of threads (each pixel has its own random stream).
 // It is a renderer of its own, not a GPU technique: it takes the same PreparedScene as
 // fss::Renderer (fss/prepare.h), so both see the same lights, receiver and background.
