@@ -1,7 +1,9 @@
 #!/bin/sh
 # Reproduces docs/evaluation.md: fits fis/fitted.fll to the reference on a training subset
-# of scenes/eval, then measures every technique on the whole suite.
-#   scripts/evaluate.sh [BUILD_DIR]      (default build/default; out/eval holds the results)
+# of scenes/eval, measures every technique on the mesh suite, then on the analytic scenes
+# (scenes/eval/analytic_*.toml: 2048² maps, so that the penumbra error is the technique's).
+#   scripts/evaluate.sh [BUILD_DIR]      (default build/default; out/eval and out/eval-analytic
+#                                          hold the results)
 # References are cached in out/eval/cache: a re-run with unchanged scenes reuses them.
 set -eu
 cd "$(dirname "$0")/.."
@@ -10,6 +12,9 @@ OUT=out/eval
 mkdir -p "$OUT" docs/img
 TRAIN="scenes/eval/sphere_small_light.toml scenes/eval/sphere_wide_light.toml scenes/eval/box_contact.toml scenes/eval/bunny.toml"
 HELD="scenes/eval/elephant.toml scenes/eval/armadillo.toml scenes/eval/two_objects.toml"
+# The analytic scenes' split for future fits (each file says its role too); not fitted on yet.
+ANALYTIC_TRAIN="scenes/eval/analytic_sphere_small_light.toml scenes/eval/analytic_box_contact.toml scenes/eval/analytic_overlap.toml"
+ANALYTIC_HELD="scenes/eval/analytic_sphere_wide_light.toml scenes/eval/analytic_box_floating.toml"
 "$FSS" fis fit $TRAIN --held-out $HELD --cache "$OUT/cache" --max-evals 300 -o fis/fitted.fll | tee "$OUT/fit.txt"
 "$FSS" eval scenes/eval/*.toml -o "$OUT" \
   --techniques hard,pcf,pcss,sampled:16,sampled:64,fuzzy:16,fuzzy:16@fis/fitted.fll
@@ -18,6 +23,10 @@ for f in "$OUT"/*-quality-time.png; do cp "$f" "docs/img/eval-$(basename "$f")";
 for t in pcss sampled_16 fuzzy_16 fuzzy_16_fis_fitted.fll; do
   cp "$OUT/bunny-$t-error.png" "docs/img/eval-bunny-$t-error.png"
 done
+# Analytic scenes, with the reference's own noise (a second reference, another seed). GPU
+# times are of 3 frames: 64 maps of 2048² take seconds a frame on llvmpipe.
+"$FSS" eval $ANALYTIC_TRAIN $ANALYTIC_HELD -o "$OUT-analytic" --frames 3 --reference-noise \
+  --techniques hard,pcss,sampled:4,sampled:16,sampled:64,fuzzy:4,fuzzy:16,fuzzy:16@fis/fitted.fll
 
 scripts/update-evaluation-doc.sh
-echo "results: $OUT/results.md, $OUT/fit.txt, docs/evaluation.md"
+echo "results: $OUT/results.md, $OUT/fit.txt, $OUT-analytic/results.md, docs/evaluation.md"
