@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "fss/tools/eval.h"
+#include "eval/eval_internal.h"
 
 namespace fss {
 namespace {

@@ -2,6 +2,7 @@
 // time (fss/eval.h, docs/evaluation.md).
 #include "fss/ar/environment.h"
 #include "fss/tools/eval.h"
+#include "eval/eval_internal.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -46,7 +47,7 @@ TechniqueSpec parse_technique_spec(const std::string& spec) {
     t.parts = static_cast<int>(v);
   }
   t.name = rest;
-  if (!is_technique(t.name) || t.name == "reference")
+  if (!is_technique(t.name))  // "reference" is not a GPU technique: it is the yardstick
     throw InputError(fmt::format("technique '{}': expected one of {} (reference is what they are measured against)",
                                  spec, fmt::join(technique_names(), ", ")));
   return t;

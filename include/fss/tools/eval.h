@@ -67,10 +67,6 @@ Frame cached_reference(const Scene& scene, int samples, const std::filesystem::p
 // penumbra_rmse, receiver, object; over a's pixels and penumbra); max_error and ssim are a's
 // against b's, not divided.
 ShadowMetrics reference_noise(const Frame& a, const Frame& b);
-// Binary AOV dump (all of a Frame) and back; read returns false when the file is missing or
-// its key differs.
-void write_frame(const std::filesystem::path& path, const Frame& f, const std::string& key);
-bool read_frame(const std::filesystem::path& path, const std::string& key, Frame& f);
 
 struct EvalOptions {
   std::vector<std::filesystem::path> scenes;
@@ -99,10 +95,5 @@ struct EvalRow {
 // Needs a current GL context (fss::HeadlessContext).
 std::vector<EvalRow> run_eval(const EvalOptions& options);
 
-// Colour heat map of |a - b| over mask (grey elsewhere) with a colour bar, RGB8, returned
-// with its size (wider than w by the bar). Errors are clamped at `max_error`.
-std::vector<std::uint8_t> error_heat_map(const std::vector<float>& a, const std::vector<float>& b,
-                                         const std::vector<std::uint8_t>& mask, int w, int h,
-                                         float max_error, int& out_w, int& out_h);
 
 }  // namespace fss
