@@ -114,6 +114,21 @@ TEST(Eval, AnalyticSceneTellsSampledPartCountsApartOnTheReceiver) {
   // x0.39; the reference's own noise at 400 rays is about 0.003). The objects' error hardly
   // moves (0.092 -> 0.086): it is not the light's sampling, which is why it is apart.
   EXPECT_LT(m[1].receiver.penumbra_rmse, 0.6 * m[0].receiver.penumbra_rmse);
+
+  // The same 16 parts, each filtered over its own sub-light's penumbra (the smooth_visibility
+  // feature, rendered as 1 - smooth_visibility by fis/smooth-visibility.fll): the filtered
+  // maps tile the convolution with the whole light, so the banding between the parts' edges
+  // that sampled:16 shows goes (measured 0.030 -> 0.015, x0.51; sampled:64 is 0.012, and
+  // on the objects, whose curved self-shadowing a per-part PCSS estimate fits less well, it is
+  // worse: 0.092 -> 0.12).
+  Scene s = scene;
+  s.render.technique = "fuzzy";
+  s.render.parts = 16;
+  s.render.technique_options.set("fis", (fs::path(FSS_SOURCE_DIR) / "fis/smooth-visibility.fll").string());
+  const ShadowMetrics smooth = compare_shadow(ref, Renderer(s).render());
+  std::printf("smooth_visibility:16: receiver penumbra RMSE %.4f, object %.4f\n",
+              smooth.receiver.penumbra_rmse, smooth.object.penumbra_rmse);
+  EXPECT_LT(smooth.receiver.penumbra_rmse, 0.7 * m[0].receiver.penumbra_rmse);
 }
 
 TEST(Eval, FitReducesThePenumbraError) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <string>
 
@@ -242,4 +243,53 @@ TEST(FuzzyFeatures, ThreeInputSystemRendersWithExactEnds) {
   }
   EXPECT_GT(ends, 0);
   EXPECT_GT(spread, 0);
+}
+
+// smooth_visibility's ends are exact on the GPU: fis/smooth-visibility.fll renders
+// 1 - smooth_visibility, so a plane point that sees the whole light (every tap of every part
+// lit) has no shadow at all and one that sees none of it is fully dark. Which points those are
+// is decided here (on the plane, where the sphere does not hide it) by rays to an 8x8 grid
+// over the light grown by half (the filters reach a
+// little past the true penumbra: bilinear taps and the 0.5-texel minimum radius); and the
+// feature is not the hard count: it has values strictly between the ends.
+TEST(FuzzyFeatures, SmoothVisibilityEndsAreExactOnTheSphere) {
+  fss::test::gl_context();
+  const int size = 64;
+  const float light = 0.8f;
+  fss::Scene s = fss::test::sphere_over_plane(size, 0.5f, 0.25f, light, 16, "fuzzy");
+  // The light off to the side, so that the umbra is not hidden under the sphere in this
+  // top-down view.
+  const glm::vec3 lc(1.2f, 2.0f, 0.0f);
+  s.lights[0].center = lc;
+  s.render.technique_options.set(
+      "fis", (std::filesystem::path(FSS_SOURCE_DIR) / "fis/smooth-visibility.fll").string());
+  fss::Frame f = fss::Renderer(s).render();
+  const glm::vec3 centre(0.0f, 0.5f, 0.0f);
+  int lit = 0, umbra = 0, between = 0;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * size + x;
+      if (!f.mask[i]) continue;
+      const glm::vec3 p = fss::test::plane_point(x, y, size);
+      if (fss::test::segment_hits_sphere(p, p + glm::vec3(0.0f, 5.0f, 0.0f), centre, 0.25f)) continue;
+      int hits = 0;
+      for (int a = 0; a < 8; ++a)
+        for (int b = 0; b < 8; ++b) {
+          const glm::vec3 q = lc + glm::vec3(1.5f * light * ((a + 0.5f) / 8.0f - 0.5f), 0.0f,
+                                             1.5f * light * ((b + 0.5f) / 8.0f - 0.5f));
+          hits += fss::test::segment_hits_sphere(p, q, centre, 0.25f);
+        }
+      if (hits == 0) {
+        ++lit;
+        EXPECT_EQ(f.shadow[i], 0.0f) << "lit pixel " << x << "," << y;
+      } else if (hits == 64) {
+        ++umbra;
+        EXPECT_EQ(f.shadow[i], 1.0f) << "umbra pixel " << x << "," << y;
+      }
+      if (f.shadow[i] > 0.0f && f.shadow[i] < 1.0f) ++between;
+    }
+  std::printf("smooth_visibility ends: %d lit, %d umbra, %d between\n", lit, umbra, between);
+  EXPECT_GT(lit, 500);
+  EXPECT_GT(umbra, 20);
+  EXPECT_GT(between, 100);
 }

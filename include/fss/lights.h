@@ -18,6 +18,11 @@ struct LightPart {
   float weight = 1.0f;        // share of the total light, all weights add up to 1
   glm::vec3 color{1.0f};      // linear RGB radiance scale of the light it belongs to
   int light_index = 0;        // which [[light]] it came from
+  // Width of the part's own share of the light (its sub-light): the light's PCSS width
+  // (light_width: square of the same area, disk diameter) over sqrt(parts), world units;
+  // per unit distance for a directional part; 0 for a point. The smooth_visibility feature
+  // filters each part's map over the penumbra this sub-light casts.
+  float sub_light_size = 0.0f;
 };
 
 // The parts of one light with `n` parts (n is ignored for Point; Points gives one part per
@@ -30,6 +35,11 @@ std::vector<LightPart> split_light(const Light& light, int n);
 // All parts of all lights, weights normalised so they add up to 1 (each light weighted by
 // its intensity). `parts_override` replaces every light's `parts` when positive.
 std::vector<LightPart> split_lights(const std::vector<Light>& lights, int parts_override = 0);
+
+// The light's width w_light of Fernando's similar triangles (PCSS): the side of the square of
+// the same area for a rect, the diameter for a disk, the extent of a point set, 0 for a point;
+// for a directional light the width per unit distance, 2 tan(angular radius).
+float light_width(const Light& light);
 
 // The part at the light's centre (the "hard" technique's single shadow map).
 LightPart light_centre_part(const Light& light);

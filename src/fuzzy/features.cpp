@@ -27,6 +27,56 @@ const std::vector<Feature>& features() {
        "largest minus smallest normalised occluder distance among the blocked parts; 0 where "
        "fewer than two parts are blocked (occluders at one depth, or several)",
        "return a.blocked_sum > 0.0 ? clamp(a.dist_max - a.dist_min, 0.0, 1.0) : 0.0;"},
+      {"smooth_visibility",
+       "each part's visibility filtered over that part's own penumbra on the receiver (PCSS "
+       "per sub-light), averaged over the parts; 1 where every tap of every part sees the light",
+       // Between two parts' shadow edges m / n is constant; what varies there is where the point
+       // lies inside each part's penumbra. Part i stands for a sub-light of width
+       // s_i = L / sqrt(n) (parts SSBO color.w). For a locally flat occluder, shifting the
+       // lookup in map i is the same as moving the light sample inside that sub-light, so
+       // filtering map i over the penumbra the sub-light casts on the receiver and averaging
+       // over the parts tiles the convolution with the whole light (the filter widths of
+       // multi-view soft shadows; Mehta et al. 2012, "Axis-aligned filtering for interactive
+       // sampled soft shadows", derive the same similar-triangle widths). Per part, PCSS
+       // (Fernando 2005): a blocker search over the sub-light's cone through the near plane,
+       // (s_i / 2) (d_r - d_near) / d_near, then PCF over w_i = s_i (d_r - d_b,i) / d_b,i.
+       // 16 Poisson taps each (regular 2x2 offsets band), rotated per pixel by interleaved
+       // gradient noise (Jimenez 2014). Every tap lit gives exactly 1 for that part, none
+       // exactly 0, and the weighted mean keeps both ends (same sums as fss_accum_end).
+       R"(const int kTaps = 16;
+  vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
+  float cap = 0.125 * size.x;  // widest kernel in texels, as pcss
+  float angle = 6.2831853 * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
+  mat2 rot = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
+  float seen = 0.0, total = 0.0;
+  for (int i = 0; i < fss_part_count; ++i) {
+    FssPart part = fss_parts[i];
+    bool persp = part.origin.w == 1.0;
+    float s = part.color.w;
+    float w = part.forward.w;
+    vec2 uv;
+    float ref, zr, v = 1.0;
+    if (fss_project(i, P, N, uv, ref, zr)) {
+      float n = part.params.x;
+      float search = persp ? 0.5 * s * (zr - n) / zr / (part.params.z * n)
+                           : 0.5 * s * (zr - n) / part.params.z;
+      search = clamp(search, 1.0, cap);
+      float zsum = 0.0, zw = 0.0;
+      for (int k = 0; k < kTaps; ++k) fss_compare(i, uv + rot * fss_poisson[k] * search / size, ref, zsum, zw);
+      if (zw > 0.0) {
+        float zavg = zsum / zw;
+        float wp = persp ? (zr - zavg) / zavg * s : (zr - zavg) * s;
+        float radius = persp ? 0.5 * wp / (part.params.z * zr) : 0.5 * wp / part.params.z;
+        radius = clamp(radius, 0.5, cap);
+        float lit = 0.0, zb = 0.0, wb = 0.0;
+        for (int k = 0; k < kTaps; ++k) lit += fss_compare(i, uv + rot * fss_poisson[k] * radius / size, ref, zb, wb);
+        v = lit / float(kTaps);
+      }
+    }
+    seen += w * v;
+    total += w;
+  }
+  return total > 0.0 ? seen / total : 1.0;)"},
   };
   return registry;
 }

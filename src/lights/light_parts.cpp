@@ -82,6 +82,25 @@ LightPart light_centre_part(const Light& light) {
   return p;
 }
 
+float light_width(const Light& l) {
+  switch (l.type) {
+    case Light::Type::Rect: return std::sqrt(l.size.x * l.size.y);
+    case Light::Type::Disk: return 2.0f * l.radius;
+    case Light::Type::Point: return 0.0f;
+    case Light::Type::Points: {
+      if (l.positions.empty()) return 0.0f;
+      glm::vec3 lo = l.positions[0], hi = lo;
+      for (auto& p : l.positions) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+      }
+      return glm::length(hi - lo);
+    }
+    case Light::Type::Directional: return 2.0f * std::tan(glm::radians(0.5f * l.angular_diameter_deg));
+  }
+  return 0.0f;
+}
+
 std::vector<LightPart> split_light(const Light& light, int n) {
   std::vector<LightPart> parts;
   const glm::vec3 normal = glm::normalize(light.normal);
@@ -137,7 +156,15 @@ std::vector<LightPart> split_light(const Light& light, int n) {
     }
   }
   const float w = 1.0f / static_cast<float>(parts.size());
-  for (auto& p : parts) p.weight = w;
+  // Equal-area cells: each part's sub-light has 1/n of the light's area, so its width is the
+  // light's over sqrt(n) (Points: each position is a point, no width).
+  const float sub = light.type == Light::Type::Points
+                        ? 0.0f
+                        : light_width(light) / std::sqrt(static_cast<float>(parts.size()));
+  for (auto& p : parts) {
+    p.weight = w;
+    p.sub_light_size = sub;
+  }
   return parts;
 }
 

@@ -7,7 +7,8 @@ struct FssPart {
   vec4 params;      // x: near, y: far, z: texel size per unit depth (perspective) or texel
                     // size (orthographic), w: length that normalises distances of an
                     // orthographic part (the casters' bounding diameter)
-  vec4 color;       // rgb: linear colour of the light it belongs to
+  vec4 color;       // rgb: linear colour of the light it belongs to; w: the width of the
+                    // part's sub-light (world units; per unit distance if orthographic)
 };
 layout(std430, binding = 0) readonly buffer FssParts { FssPart fss_parts[]; };
 

@@ -18,7 +18,7 @@ glm::vec3 any_perpendicular(const glm::vec3& d) {
 
 PartGpu fit_part(const LightPart& part, const glm::vec3& center, float radius_in, int size) {
   PartGpu g{};
-  g.color = glm::vec4(part.color, 1.0f);
+  g.color = glm::vec4(part.color, part.sub_light_size);
   // A little margin so that casters on the sphere's rim are not clipped by rounding.
   float radius = std::max(radius_in * 1.02f, 1e-4f);
   if (part.directional) {

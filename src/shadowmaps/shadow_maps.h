@@ -16,7 +16,7 @@ struct PartGpu {
   glm::vec4 origin;   // xyz position / eye, w 1 perspective, 0 orthographic
   glm::vec4 forward;  // xyz view axis, w weight
   glm::vec4 params;   // near, far, texel size (per unit depth if perspective), ortho norm
-  glm::vec4 color;
+  glm::vec4 color;    // rgb light colour, w the part's sub-light width (LightPart)
 };
 
 // Fits the shadow camera of `part` around the casters' bounding sphere for a size x size map.

@@ -6,6 +6,7 @@
 #include "fss/features.h"
 #include "fss/fuzzy.h"
 #include "gl/gl_util.h"
+#include "techniques/poisson.h"
 #include "techniques/technique.h"
 
 namespace fss {
@@ -44,6 +45,9 @@ class Fuzzy final : public Technique {
     glTextureParameteri(t, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
   }
   void bind(unsigned program, int first_unit) const override {
+    // Features that filter the parts' maps (smooth_visibility) read the shared Poisson taps;
+    // a location of -1 (no such feature compiled) is ignored by GL.
+    bind_poisson(program);
     glBindTextureUnit(first_unit, table_.get());
     glProgramUniform1i(program, glGetUniformLocation(program, "fss_fuzzy_table"), first_unit);
   }

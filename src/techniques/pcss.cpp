@@ -18,28 +18,6 @@ namespace fss {
 
 std::vector<LightPart> light_centre_parts(const Scene& scene);
 
-// The light's width w_light of Fernando's similar triangles: the side of the square of the
-// same area for a rect, the diameter for a disk, the extent of a point set, 0 for a point; for
-// a directional light the width per unit distance, 2 tan(angular radius).
-float pcss_light_size(const Light& l) {
-  switch (l.type) {
-    case Light::Type::Rect: return std::sqrt(l.size.x * l.size.y);
-    case Light::Type::Disk: return 2.0f * l.radius;
-    case Light::Type::Point: return 0.0f;
-    case Light::Type::Points: {
-      if (l.positions.empty()) return 0.0f;
-      glm::vec3 lo = l.positions[0], hi = lo;
-      for (auto& p : l.positions) {
-        lo = glm::min(lo, p);
-        hi = glm::max(hi, p);
-      }
-      return glm::length(hi - lo);
-    }
-    case Light::Type::Directional: return 2.0f * std::tan(glm::radians(0.5f * l.angular_diameter_deg));
-  }
-  return 0.0f;
-}
-
 namespace {
 class Pcss final : public Technique {
  public:
@@ -55,7 +33,7 @@ class Pcss final : public Technique {
     if (scene.lights.size() > 16)
       throw InputError(fmt::format("pcss: at most 16 lights, the scene has {}", scene.lights.size()));
     sizes_.assign(16, 0.0f);
-    for (std::size_t i = 0; i < scene.lights.size(); ++i) sizes_[i] = pcss_light_size(scene.lights[i]);
+    for (std::size_t i = 0; i < scene.lights.size(); ++i) sizes_[i] = light_width(scene.lights[i]);
   }
   void bind(unsigned program, int /*first_unit*/) const override {
     bind_poisson(program);
