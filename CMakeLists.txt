@@ -69,7 +69,8 @@ configure_file(${FSS_ROOT}/cmake/version.h.in ${FSS_GENERATED}/include/fss/versi
 # the core as strings, so the library needs no files at run time.
 file(GLOB_RECURSE FSS_SHADERS CONFIGURE_DEPENDS ${FSS_ROOT}/src/*.glsl ${FSS_ROOT}/src/*.vert
      ${FSS_ROOT}/src/*.frag ${FSS_ROOT}/src/*.geom ${FSS_ROOT}/src/*.comp)
-set(FSS_EMBEDDED ${FSS_SHADERS} ${FSS_ROOT}/fis/paper.fll)
+set(FSS_EMBEDDED ${FSS_SHADERS} ${FSS_ROOT}/fis/paper.fll ${FSS_ROOT}/fis/paper-minmax.fll
+    ${FSS_ROOT}/fis/fitted.fll ${FSS_ROOT}/fis/smooth-visibility.fll)
 string(REPLACE ";" "|" FSS_EMBEDDED_ARG "${FSS_EMBEDDED}")
 set(FSS_EMBED_CPP ${FSS_GENERATED}/embedded.cpp)
 add_custom_command(
@@ -77,7 +78,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -DOUT=${FSS_EMBED_CPP} -DROOT=${FSS_ROOT}
           "-DFILES=${FSS_EMBEDDED_ARG}" -P ${FSS_ROOT}/cmake/embed.cmake
   DEPENDS ${FSS_EMBEDDED} ${FSS_ROOT}/cmake/embed.cmake
-  COMMENT "Embedding shaders and fis/paper.fll" VERBATIM)
+  COMMENT "Embedding shaders and the shipped fuzzy systems" VERBATIM)
 
 # fss_add_library(NAME component SOURCES... DIRS stage folders)
 function(fss_add_library target component)
@@ -153,7 +154,8 @@ if(FSS_INSTALL)
   install(DIRECTORY ${FSS_ROOT}/include/fss ${FSS_GENERATED}/include/fss
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES ${FSS_ROOT}/fis/paper.fll ${FSS_ROOT}/fis/paper-minmax.fll
-                ${FSS_ROOT}/fis/fitted.fll DESTINATION ${FSS_INSTALL_FISDIR})
+                ${FSS_ROOT}/fis/fitted.fll ${FSS_ROOT}/fis/smooth-visibility.fll
+          DESTINATION ${FSS_INSTALL_FISDIR})
   foreach(lib IN LISTS FSS_LIBRARIES)
     get_target_property(component ${lib} EXPORT_NAME)
     install(TARGETS ${lib} EXPORT fss-${component}

@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "fss/error.h"
+#include "fss/features.h"
 #include "fss/fuzzy.h"
 #include "fss/tools/plot.h"
 #include "fss/scene.h"
@@ -363,4 +364,49 @@ TEST(FuzzyPlot, WritesReadablePng) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path),
                           std::filesystem::directory_iterator()),
             1);
+}
+
+// Shipped systems by name (fis = "paper", "paper-minmax", ...): each is compiled into the
+// library, is the file in fis/ exactly, and keeps the exact ends (lit where every feature
+// says fully lit, umbra where visibility and the visibility-like features say nothing seen).
+TEST(FuzzyShipped, EveryShippedSystemByNameIsItsFileAndKeepsTheEnds) {
+  const auto names = fss::FuzzySystem::shipped_names();
+  ASSERT_GE(names.size(), 4u);
+  for (const std::string& name : names) {
+    SCOPED_TRACE(name);
+    const auto fis = fss::FuzzySystem::shipped(name);
+    const auto file = fss::FuzzySystem::load(std::string(FSS_SOURCE_DIR) + "/fis/" + name + ".fll");
+    EXPECT_EQ(fis.to_fll(), file.to_fll());
+    for (int j = 0; j <= 16; ++j) {
+      std::vector<double> lit, umbra;
+      for (std::size_t f : fis.features()) {
+        const std::string_view feature = fss::features()[f].name;
+        const bool visibility_like = feature.find("visibility") != std::string_view::npos;
+        lit.push_back(visibility_like ? 1.0 : j / 16.0);
+        umbra.push_back(visibility_like ? 0.0 : j / 16.0);
+      }
+      EXPECT_EQ(fis.evaluate(lit), 0.0);
+      EXPECT_EQ(fis.evaluate(umbra), 1.0);
+    }
+  }
+  EXPECT_THROW(fss::FuzzySystem::shipped("papr"), fss::InputError);
+}
+
+TEST(FuzzyShipped, SceneNamesAShippedSystemOrAFile) {
+  auto options = [](const std::string& value) {
+    const fss::Scene s = fss::parse_scene("[render]\nfis = \"" + value + "\"\n[[light]]\n",
+                                          "scene.toml", FSS_SOURCE_DIR);
+    return fss::FuzzyTechniqueOptions::read(s.render.technique_options);
+  };
+  EXPECT_EQ(options("paper-minmax").shipped, "paper-minmax");
+  EXPECT_TRUE(options("paper-minmax").fis.empty());
+  EXPECT_TRUE(options("fis/paper-minmax.fll").shipped.empty());
+  try {
+    options("papr");
+    ADD_FAILURE() << "no error";
+  } catch (const fss::InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind("scene.toml:2:7: render.fis:", 0), 0u) << msg;
+    EXPECT_NE(msg.find("paper-minmax"), std::string::npos) << msg;
+  }
 }

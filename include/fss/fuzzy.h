@@ -18,6 +18,9 @@ namespace fss {
 //                          the paper terms' breakpoints on texel centres); absent = 129 for a
 //                          two-input system, 33 for a three-input one (33^3 texels)
 struct FuzzyTechniqueOptions {
+  // A shipped system by name (fss::FuzzySystem::shipped: "paper", "paper-minmax", ...), or a
+  // file; both empty = "paper". A value with no folder and no extension is a name.
+  std::string shipped;
   std::filesystem::path fis;
   int table_size = 129;
   bool table_size_set = false;  // false: default_table_size(the system's inputs)
@@ -42,6 +45,11 @@ class FuzzySystem {
                            const std::string& name);
   // The paper's system (fis/paper.fll, compiled into the library).
   static FuzzySystem paper();
+  // A system shipped with fss and compiled into the library, by name: fis/<name>.fll
+  // ("paper", "paper-minmax", "fitted", "smooth-visibility"). Throws InputError naming the
+  // shipped names for any other.
+  static FuzzySystem shipped(const std::string& name);
+  static std::vector<std::string> shipped_names();
 
   FuzzySystem(FuzzySystem&&) noexcept;
   FuzzySystem& operator=(FuzzySystem&&) noexcept;

@@ -331,8 +331,12 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
       Scene s = scene;
       s.render.technique = spec.name;
       if (spec.parts > 0) s.render.parts = spec.parts;
-      if (!spec.fis.empty())
-        s.render.technique_options.set("fis", fs::absolute(spec.fis).string());
+      // A shipped system's name ("fuzzy:16@paper-minmax") as it is; a file relative to here.
+      if (!spec.fis.empty()) {
+        const fs::path f(spec.fis);
+        s.render.technique_options.set(
+            "fis", f.has_parent_path() || f.has_extension() ? fs::absolute(f).string() : spec.fis);
+      }
       Renderer renderer(prepare_scene_with_environment(s));
       Frame frame;
       for (int i = 0; i < opt.warmup; ++i) {

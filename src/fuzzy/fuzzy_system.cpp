@@ -220,8 +220,20 @@ FuzzySystem FuzzySystem::parse(const std::string& text, const std::string& forma
   return FuzzySystem(std::move(impl));
 }
 
-FuzzySystem FuzzySystem::paper() {
-  return parse(detail::embedded("fis/paper.fll"), "fll", "fis/paper.fll");
+FuzzySystem FuzzySystem::paper() { return shipped("paper"); }
+
+std::vector<std::string> FuzzySystem::shipped_names() {
+  // The fis/*.fll files that CMakeLists.txt embeds (FSS_EMBEDDED), in this order.
+  return {"paper", "paper-minmax", "fitted", "smooth-visibility"};
+}
+
+FuzzySystem FuzzySystem::shipped(const std::string& name) {
+  const auto names = shipped_names();
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw InputError(fmt::format("unknown shipped fuzzy system '{}': expected one of {} or a "
+                                 "file name (.fll, .fis, .fcl)", name, fmt::join(names, ", ")));
+  const std::string file = "fis/" + name + ".fll";
+  return parse(detail::embedded(file), "fll", file);
 }
 
 double FuzzySystem::evaluate_raw(std::span<const double> x) const {

@@ -3,6 +3,10 @@
 // feature the system reads (a 2D or 3D texture), whose GLSL comes from the feature registry.
 #include <epoxy/gl.h>
 
+#include <algorithm>
+
+#include <fmt/format.h>
+
 #include "fss/features.h"
 #include "fss/fuzzy.h"
 #include "gl/gl_util.h"
@@ -21,7 +25,8 @@ class Fuzzy final : public Technique {
   std::vector<std::string> shader_files() const override { return {"src/techniques/fuzzy.glsl"}; }
   std::string generated_glsl() const override { return glsl_; }
   void prepare(const Scene& /*scene*/) override {
-    FuzzySystem fis = options_.fis.empty() ? FuzzySystem::paper() : FuzzySystem::load(options_.fis);
+    FuzzySystem fis = !options_.fis.empty() ? FuzzySystem::load(options_.fis)
+                      : FuzzySystem::shipped(options_.shipped.empty() ? "paper" : options_.shipped);
     const int dims = fis.dimensions();
     size_ = options_.table_size_set ? options_.table_size
                                     : FuzzyTechniqueOptions::default_table_size(dims);
@@ -69,7 +74,17 @@ int FuzzyTechniqueOptions::default_table_size(int dimensions) {
 
 FuzzyTechniqueOptions FuzzyTechniqueOptions::read(const Parameters& p) {
   FuzzyTechniqueOptions o;
-  o.fis = p.file("fis");
+  const std::string value = p.has("fis") ? p.string("fis") : std::string();
+  const std::filesystem::path as_path(value);
+  if (!value.empty() && !as_path.has_parent_path() && !as_path.has_extension()) {
+    const auto names = FuzzySystem::shipped_names();
+    if (std::find(names.begin(), names.end(), value) == names.end())
+      p.fail("fis", fmt::format("expected a shipped system ({}) or a file name (.fll, .fis, "
+                                ".fcl), got \"{}\"", fmt::join(names, ", "), value));
+    o.shipped = value;
+  } else {
+    o.fis = p.file("fis");
+  }
   o.table_size_set = p.has("fis_table_size");
   o.table_size = p.integer("fis_table_size", o.table_size, 1, 4096, "a positive integer <= 4096");
   return o;
