@@ -23,11 +23,15 @@ assert data[:8] == b'\x89PNG\r\n\x1a\n', 'not a PNG'
 w, h = struct.unpack('>II', data[16:24])
 assert (w, h) == (480, 360), (w, h)  # the scene's [render] size
 PY
-  # Neither the dynamic section nor the static link may bring in a tool's dependency.
-  if ldd "$bin" | grep -Ei 'opencv|embree|nlopt'; then
+  # Neither the dynamic section nor the static link may bring in a tool's dependency. (The
+  # outputs are captured first: `cmd | grep -q` under pipefail fails when grep stops early.)
+  local libs symbols
+  libs=$(ldd "$bin")
+  symbols=$(nm -C "$bin")
+  if grep -Ei 'opencv|embree|nlopt' <<<"$libs"; then
     echo "check-consumer: $label links a tool dependency" >&2; exit 1
   fi
-  if nm -C "$bin" | grep -Eq ' (cv::|rtc[A-Z]|nlopt)'; then
+  if grep -Eq ' (cv::|rtc[A-Z]|nlopt)' <<<"$symbols"; then
     echo "check-consumer: $label contains OpenCV, Embree or NLopt symbols" >&2; exit 1
   fi
   echo "check-consumer: $label rendered $work/$label.png; links no OpenCV, Embree or NLopt"
@@ -73,6 +77,6 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S "$here/examples/consumer" -B "$work/subdir" -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DFSS_CONSUMER_SOURCE="$here" -DFSS_BUILD_SHARED=ON "${launcher[@]}" >/dev/null
 cmake --build "$work/subdir" --target fss_consumer >/dev/null
-ldd "$work/subdir/fss_consumer" | grep -q 'libfss_core\.so' ||
+grep -q 'libfss_core\.so' <<<"$(ldd "$work/subdir/fss_consumer")" ||
   { echo "check-consumer: the add_subdirectory consumer does not use libfss_core.so" >&2; exit 1; }
 check_binary "$work/subdir/fss_consumer" add_subdirectory
