@@ -56,20 +56,35 @@ const std::vector<Feature>& features() {
     float w = part.forward.w;
     vec2 uv;
     float ref, zr, v = 1.0;
-    if (fss_project(i, P, N, uv, ref, zr)) {
+    bool projected = fss_project(i, P, N, uv, ref, zr);
+    // Receiver-plane depth bias (Schuler 2006, "Multiple shadow maps for soft shadows",
+    // ShaderX5; Isidoro 2006, GDC "Shadow mapping: GPU-based tips and techniques"): the screen
+    // derivatives of (uv, ref) give the receiver plane's depth gradient in map space,
+    // dz/duv = J^-T (dz/dx, dz/dy) with J = d(uv)/d(x, y), so each tap compares against the
+    // plane's depth at that tap instead of the kernel centre's (a wide kernel on a surface
+    // tilted towards the light would otherwise shadow its own lit side). Derivatives are taken
+    // in uniform control flow, before the branch; the bilinear footprint's half-texel reach
+    // along the gradient is taken off as well (Isidoro's texel-footprint bias).
+    vec2 duvdx = dFdx(uv), duvdy = dFdy(uv);
+    float dzdx = dFdx(ref), dzdy = dFdy(ref);
+    float det = duvdx.x * duvdy.y - duvdx.y * duvdy.x;
+    vec2 dzduv = abs(det) > 1e-20 ? vec2(duvdy.y * dzdx - duvdx.y * dzdy,
+                                         duvdx.x * dzdy - duvdy.x * dzdx) / det : vec2(0.0);
+    ref -= dot(abs(dzduv), 1.0 / size);
+    if (projected) {
       float n = part.params.x;
       float search = persp ? 0.5 * s * (zr - n) / zr / (part.params.z * n)
                            : 0.5 * s * (zr - n) / part.params.z;
       search = clamp(search, 1.0, cap);
       float zsum = 0.0, zw = 0.0;
-      for (int k = 0; k < kTaps; ++k) fss_compare(i, uv + rot * fss_poisson[k] * search / size, ref, zsum, zw);
+      for (int k = 0; k < kTaps; ++k) { vec2 o = rot * fss_poisson[k] * search / size; fss_compare(i, uv + o, ref + dot(dzduv, o), zsum, zw); }
       if (zw > 0.0) {
         float zavg = zsum / zw;
         float wp = persp ? (zr - zavg) / zavg * s : (zr - zavg) * s;
         float radius = persp ? 0.5 * wp / (part.params.z * zr) : 0.5 * wp / part.params.z;
         radius = clamp(radius, 0.5, cap);
         float lit = 0.0, zb = 0.0, wb = 0.0;
-        for (int k = 0; k < kTaps; ++k) lit += fss_compare(i, uv + rot * fss_poisson[k] * radius / size, ref, zb, wb);
+        for (int k = 0; k < kTaps; ++k) { vec2 o = rot * fss_poisson[k] * radius / size; lit += fss_compare(i, uv + o, ref + dot(dzduv, o), zb, wb); }
         v = lit / float(kTaps);
       }
     }
