@@ -134,8 +134,7 @@ if(FSS_BUILD_CLI)
   target_compile_options(fss PRIVATE -Wall -Wextra)
   target_link_libraries(fss PRIVATE fss_tools fss_ar fss_outputs fss_core CLI11::CLI11
                         spdlog::spdlog fmt::fmt)
-  target_compile_definitions(fss PRIVATE FSS_SOURCE_DIR="${FSS_ROOT}"
-    FSS_INSTALL_FISDIR="${CMAKE_INSTALL_PREFIX}/${FSS_INSTALL_FISDIR}")
+  target_compile_definitions(fss PRIVATE FSS_SOURCE_DIR="${FSS_ROOT}")
   if(FSS_BUILD_SHARED)
     set_target_properties(fss PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   endif()
