@@ -327,8 +327,12 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
       progress.advance();
     }
     std::vector<EvalRow> scene_rows;
+    // Meshes, photo and panorama lights are loaded once per scene: the technique, its parts
+    // and its options do not enter the preparation.
+    const PreparedScene prepared = prepare_scene_with_environment(scene);
     for (auto& spec : specs) {
-      Scene s = scene;
+      PreparedScene p = prepared;
+      Scene& s = p.scene;
       s.render.technique = spec.name;
       if (spec.parts > 0) s.render.parts = spec.parts;
       // A shipped system's name ("fuzzy:16@paper-minmax") as it is; a file relative to here.
@@ -337,7 +341,7 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
         s.render.technique_options.set(
             "fis", f.has_parent_path() || f.has_extension() ? fs::absolute(f).string() : spec.fis);
       }
-      Renderer renderer(prepare_scene_with_environment(s));
+      Renderer renderer(std::move(p));
       Frame frame;
       for (int i = 0; i < opt.warmup; ++i) {
         renderer.invalidate_shadows();

@@ -254,14 +254,15 @@ FitScene make_fit_scene(const std::filesystem::path& file, const FitSceneOptions
   s.name = scene.file.stem().string();
   s.reference = cached_reference(scene, o.reference_samples.value_or(scene.render.reference_samples),
                                  o.cache);
-  Scene g = scene;
-  g.render.technique = "fuzzy";
-  g.render.parts = o.parts;
-  s.gpu = Renderer(prepare_scene_with_environment(g)).render();
+  // One preparation for both renders: technique and parts do not enter it.
+  PreparedScene g = prepare_scene_with_environment(scene);
+  g.scene.render.technique = "fuzzy";
+  g.scene.render.parts = o.parts;
+  s.gpu = Renderer(g).render();
   if (sampled_4n) {
-    g.render.technique = "sampled";
-    g.render.parts = 4 * o.parts;
-    *sampled_4n = Renderer(prepare_scene_with_environment(g)).render();
+    g.scene.render.technique = "sampled";
+    g.scene.render.parts = 4 * o.parts;
+    *sampled_4n = Renderer(std::move(g)).render();
   }
   return s;
 }
