@@ -50,7 +50,7 @@ TEST(Eval, CliSmokeRunWritesEveryOutputAndReusesTheReference) {
   const std::string csv = test::slurp(out / "results.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms,"
-            "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse");
+            "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse,shadow_ms,main_ms");
   int lines = 0;
   for (char c : csv) lines += c == '\n';
   EXPECT_EQ(lines, 6);

@@ -16,6 +16,9 @@ struct Feature {
   // GLSL body of `float fss_feature_<name>(vec3 P, vec3 N, FssAccum a)`, where `a` is the
   // accumulator over every part (src/visibility/visibility.glsl) and P, N the receiving point.
   std::string_view glsl;
+  // True when the GLSL reads the shadow maps' depth-bounds pyramid (fss_depth_bounds,
+  // src/visibility/visibility.glsl); the renderer builds it only for such features.
+  bool depth_bounds = false;
 };
 
 // Every feature is a number in [0, 1]; a system's variable range is mapped linearly onto it.

@@ -25,6 +25,13 @@ struct FuzzyTechniqueOptions {
   int table_size = 129;
   bool table_size_set = false;  // false: default_table_size(the system's inputs)
   static int default_table_size(int dimensions);
+  // [render] depth_bounds: whether features that filter the maps (smooth_visibility) build
+  // the depth-bounds pyramid and skip the taps where it decides (same answer either way).
+  // "auto" builds it when the image has at least 1/16 as many pixels as one map has texels:
+  // the pyramid reads every texel of every map once, the early outs save about 12 fetches per
+  // pixel and part, and on smaller images the reading costs more than it saves.
+  enum class DepthBounds { automatic, on, off } depth_bounds = DepthBounds::automatic;
+  bool use_depth_bounds(int width, int height, int map_size) const;
   // Throws InputError naming the file, line and key for a bad value or a missing file.
   static FuzzyTechniqueOptions read(const Parameters& parameters);
 };

@@ -235,13 +235,13 @@ void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const 
   // The first eight columns are the older file's, so that readers of it keep working.
   std::string csv =
       "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms,"
-      "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse\n";
+      "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse,shadow_ms,main_ms\n";
   for (auto& r : rows) {
     const ShadowMetrics& m = r.metrics;
-    csv += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.5f},{:.5f},{:.5f},{:.5f}\n",
+    csv += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.3f}\n",
                        r.scene, r.technique, r.parts, m.rmse, m.penumbra_rmse, m.max_error, m.ssim,
                        r.gpu_ms, m.receiver.rmse, m.receiver.penumbra_rmse, m.object.rmse,
-                       m.object.penumbra_rmse);
+                       m.object.penumbra_rmse, r.shadow_ms, r.main_ms);
   }
   write_file_atomic(out / "results.csv", csv);
   bool any_noise = false;
@@ -279,14 +279,14 @@ void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const 
                             info.noise->object.penumbra_rmse);
       md += fmt::format("\n## {} (reference: {} rays per area light{})\n\n", r.scene, info.samples, noise);
       md += "| technique | maps | RMSE | penumbra RMSE | receiver RMSE | receiver penumbra RMSE "
-            "| object RMSE | object penumbra RMSE | max error | SSIM | GPU ms |\n"
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+            "| object RMSE | object penumbra RMSE | max error | SSIM | GPU ms | shadow + main ms |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     }
     const ShadowMetrics& m = r.metrics;
-    md += fmt::format("| {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.3f} | {:.4f} | {:.2f} |\n",
+    md += fmt::format("| {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.3f} | {:.4f} | {:.2f} | {:.1f} + {:.1f} |\n",
                       r.technique, r.parts, m.rmse, m.penumbra_rmse, m.receiver.rmse,
                       m.receiver.penumbra_rmse, m.object.rmse, m.object.penumbra_rmse, m.max_error,
-                      m.ssim, r.gpu_ms);
+                      m.ssim, r.gpu_ms, r.shadow_ms, r.main_ms);
   }
   write_file_atomic(out / "results.md", md);
 }
@@ -347,12 +347,14 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
         renderer.invalidate_shadows();
         frame = renderer.render();
       }
-      std::vector<double> ms;
+      std::vector<double> ms, shadow_ms, main_ms;
       for (int i = 0; i < opt.frames; ++i) {
         renderer.invalidate_shadows();
         frame = renderer.render();
         const PassTimes& t = renderer.stats().gpu;
-        ms.push_back(std::max(t.shadow_ms, 0.0) + std::max(t.main_ms, 0.0));
+        shadow_ms.push_back(std::max(t.shadow_ms, 0.0));
+        main_ms.push_back(std::max(t.main_ms, 0.0));
+        ms.push_back(shadow_ms.back() + main_ms.back());
       }
       EvalRow row;
       row.scene = name;
@@ -360,6 +362,8 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
       row.parts = renderer.stats().parts;
       row.metrics = compare_shadow(ref, frame);
       row.gpu_ms = median(ms);
+      row.shadow_ms = median(shadow_ms);
+      row.main_ms = median(main_ms);
       int hw, hh;
       auto heat = error_heat_map(ref.shadow, frame.shadow, ref.mask, ref.width, ref.height, 0.5f, hw, hh);
       write_png(opt.out / fmt::format("{}-{}-error.png", name, safe_name(spec.label)), hw, hh, 3, heat.data());

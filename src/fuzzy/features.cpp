@@ -47,10 +47,13 @@ const std::vector<Feature>& features() {
   vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
   float cap = 0.125 * size.x;  // widest kernel in texels, as pcss
   float angle = 6.2831853 * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
-  mat2 rot = mat2(cos(angle), sin(angle), -sin(angle), cos(angle));
   float seen = 0.0, total = 0.0;
   for (int i = 0; i < fss_part_count; ++i) {
     FssPart part = fss_parts[i];
+    // Each part turns the pattern by the golden angle more, so the parts' tap errors do not
+    // add up in one direction.
+    float a_i = angle + 2.3999632 * float(i);
+    mat2 rot = mat2(cos(a_i), sin(a_i), -sin(a_i), cos(a_i));
     bool persp = part.origin.w == 1.0;
     float s = part.color.w;
     float w = part.forward.w;
@@ -58,40 +61,54 @@ const std::vector<Feature>& features() {
     float ref, zr, v = 1.0;
     bool projected = fss_project(i, P, N, uv, ref, zr);
     // Receiver-plane depth bias (Schuler 2006, "Multiple shadow maps for soft shadows",
-    // ShaderX5; Isidoro 2006, GDC "Shadow mapping: GPU-based tips and techniques"): the screen
-    // derivatives of (uv, ref) give the receiver plane's depth gradient in map space,
-    // dz/duv = J^-T (dz/dx, dz/dy) with J = d(uv)/d(x, y), so each tap compares against the
-    // plane's depth at that tap instead of the kernel centre's (a wide kernel on a surface
-    // tilted towards the light would otherwise shadow its own lit side). Derivatives are taken
-    // in uniform control flow, before the branch; the bilinear footprint's half-texel reach
-    // along the gradient is taken off as well (Isidoro's texel-footprint bias).
-    vec2 duvdx = dFdx(uv), duvdy = dFdy(uv);
-    float dzdx = dFdx(ref), dzdy = dFdy(ref);
-    float det = duvdx.x * duvdy.y - duvdx.y * duvdy.x;
-    vec2 dzduv = abs(det) > 1e-20 ? vec2(duvdy.y * dzdx - duvdx.y * dzdy,
-                                         duvdx.x * dzdy - duvdy.x * dzdx) / det : vec2(0.0);
+    // ShaderX5; Isidoro 2006, GDC "Shadow mapping: GPU-based tips and techniques"): each tap
+    // compares against the receiver plane's depth at that tap instead of the kernel centre's
+    // (a wide kernel on a surface tilted towards the light would otherwise shadow its own lit
+    // side). The gradient comes from the point's own plane (fss_depth_gradient), not from
+    // screen derivatives, which mix two surfaces wherever a 2x2 pixel quad straddles an edge
+    // (the contact line of an object standing on the ground darkened by up to 0.4 with them).
+    // The bilinear footprint's half-texel reach along the gradient is taken off as well
+    // (Isidoro's texel-footprint bias).
+    vec2 dzduv = projected ? fss_depth_gradient(i, P, N, uv, ref) : vec2(0.0);
     ref -= dot(abs(dzduv), 1.0 / size);
     if (projected) {
       float n = part.params.x;
       float search = persp ? 0.5 * s * (zr - n) / zr / (part.params.z * n)
                            : 0.5 * s * (zr - n) / part.params.z;
       search = clamp(search, 1.0, cap);
-      float zsum = 0.0, zw = 0.0;
-      for (int k = 0; k < kTaps; ++k) { vec2 o = rot * fss_poisson[k] * search / size; fss_compare(i, uv + o, ref + dot(dzduv, o), zsum, zw); }
-      if (zw > 0.0) {
-        float zavg = zsum / zw;
+      // Min-max early outs (depth_bounds.comp): if the whole search footprint (taps plus
+      // their bilinear reach) lies in front of the bound, no tap can find a blocker and the
+      // part is exactly visible; if it lies wholly behind, every search tap blocks and, since
+      // the filter radius never exceeds the search radius (d_b >= d_near), so does every
+      // filter tap: exactly 0. Either answer is the one the taps would give, at 4 fetches.
+      float reach = search + 1.5;
+      vec2 bounds = fss_use_depth_bounds ? fss_depth_bounds_at(i, uv, reach) : vec2(-1.0, 2.0);
+      float slack = length(dzduv) * reach / size.x;
+      vec2 px = uv * size;
+      bool inside = all(greaterThanEqual(px - reach, vec2(0.0))) && all(lessThanEqual(px + reach, size));
+      if (bounds.x >= ref + slack) {
+        v = 1.0;
+      } else if (inside && bounds.y < ref - slack) {
+        v = 0.0;
+      } else {
+      float zavg = 0.0;
+      bool found = false;
+      for (int k = 0; k < kTaps; ++k) { vec2 o = rot * fss_poisson[k] * search / size; found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zavg) || found; }
+      if (found) {
         float wp = persp ? (zr - zavg) / zavg * s : (zr - zavg) * s;
         float radius = persp ? 0.5 * wp / (part.params.z * zr) : 0.5 * wp / part.params.z;
-        radius = clamp(radius, 0.5, cap);
+        radius = clamp(radius, 0.0, cap);
         float lit = 0.0, zb = 0.0, wb = 0.0;
         for (int k = 0; k < kTaps; ++k) { vec2 o = rot * fss_poisson[k] * radius / size; lit += fss_compare(i, uv + o, ref + dot(dzduv, o), zb, wb); }
         v = lit / float(kTaps);
+      }
       }
     }
     seen += w * v;
     total += w;
   }
-  return total > 0.0 ? seen / total : 1.0;)"},
+  return total > 0.0 ? seen / total : 1.0;)",
+       true},
   };
   return registry;
 }

@@ -316,7 +316,11 @@ struct Renderer::Impl {
     glBindTextureUnit(0, maps->texture());
     glProgramUniform1i(program, glGetUniformLocation(program, "fss_shadow_maps"), 0);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, maps->parts_buffer());
-    technique->bind(program, 1);
+    if (maps->depth_bounds() != 0) {
+      glBindTextureUnit(1, maps->depth_bounds());
+      glProgramUniform1i(program, glGetUniformLocation(program, "fss_depth_bounds"), 1);
+    }
+    technique->bind(program, 2);
   }
 
   // The passes; `offscreen` also writes the AOV attachment and copies the photo exactly.
@@ -438,6 +442,7 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
   s.maps = std::make_unique<ShadowMaps>(s.technique->parts(s.scene), geo.caster_center,
                                         geo.caster_radius, mo);
   s.technique->prepare(s.scene);
+  if (s.technique->needs_depth_bounds()) s.maps->enable_depth_bounds();
   s.build_programs();
   GLuint vao;
   glCreateVertexArrays(1, &vao);

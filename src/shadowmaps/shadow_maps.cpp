@@ -137,6 +137,49 @@ void ShadowMaps::render(const std::vector<const gl::GpuMesh*>& casters, float bi
                             static_cast<GLsizei>(parts_.size()));
   }
   glDisable(GL_POLYGON_OFFSET_FILL);
+  if (bounds_) build_depth_bounds();
+}
+
+std::size_t ShadowMaps::bytes() const {
+  std::size_t b = static_cast<std::size_t>(size_) * size_ * 4 * parts_.size();
+  for (int k = 0, s = size_ / 8; k < bounds_levels_; ++k, s = std::max(s / 2, 1))
+    b += static_cast<std::size_t>(s) * s * 8 * parts_.size();
+  return b;
+}
+
+void ShadowMaps::enable_depth_bounds() {
+  if (bounds_ || size_ < 8) return;
+  int levels = 1;
+  for (int s = size_ / 8; s > 1; s /= 2) ++levels;
+  GLuint id;
+  glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &id);
+  bounds_ = gl::Texture(id);
+  glTextureStorage3D(id, levels, GL_RG32F, size_ / 8, size_ / 8, static_cast<GLsizei>(parts_.size()));
+  glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
+  glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  bounds_levels_ = levels;
+  bounds_program_ = gl::make_program({{GL_COMPUTE_SHADER, {"src/shadowmaps/depth_bounds.comp"}}});
+}
+
+void ShadowMaps::build_depth_bounds() {
+  const GLuint prog = bounds_program_.get();
+  glUseProgram(prog);
+  glBindTextureUnit(0, texture_.get());
+  glProgramUniform1i(prog, glGetUniformLocation(prog, "u_depth"), 0);
+  const GLint level_loc = glGetUniformLocation(prog, "u_level");
+  // The depth pass's writes must land before the first level reads them as a texture.
+  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+  int s = size_ / 8;
+  for (int k = 0; k < bounds_levels_; ++k, s = std::max(s / 2, 1)) {
+    glProgramUniform1i(prog, level_loc, k);
+    if (k > 0) glBindImageTexture(0, bounds_.get(), k - 1, GL_TRUE, 0, GL_READ_ONLY, GL_RG32F);
+    glBindImageTexture(1, bounds_.get(), k, GL_TRUE, 0, GL_WRITE_ONLY, GL_RG32F);
+    glDispatchCompute(static_cast<GLuint>((s + 7) / 8), static_cast<GLuint>((s + 7) / 8),
+                      static_cast<GLuint>(parts_.size()));
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+  }
 }
 
 }  // namespace fss

@@ -35,11 +35,17 @@ class ShadowMaps {
   // Renders every caster into every layer. Polygon offset: slope-scaled and constant bias.
   void render(const std::vector<const gl::GpuMesh*>& casters, float bias_slope, float bias_constant);
 
+  // Asks for the depth-bounds pyramid (depth_bounds.comp), rebuilt after every render():
+  // level 0 covers 8x8 map texels per texel, each level above halves it, down to 1x1.
+  void enable_depth_bounds();
+  GLuint depth_bounds() const { return bounds_.get(); }  // 0 unless enabled
+
   GLuint texture() const { return texture_.get(); }
   GLuint parts_buffer() const { return ssbo_.get(); }
   int count() const { return static_cast<int>(parts_.size()); }
   int size() const { return size_; }
-  std::size_t bytes() const { return static_cast<std::size_t>(size_) * size_ * 4 * parts_.size(); }
+  // The depth array, plus the depth-bounds pyramid when enabled (8 bytes a texel, ~1/48 more).
+  std::size_t bytes() const;
   const char* path() const;
   const std::vector<PartGpu>& parts() const { return parts_; }
 
@@ -51,6 +57,10 @@ class ShadowMaps {
   gl::Framebuffer fbo_;
   gl::Buffer ssbo_;
   gl::Program program_;
+  gl::Texture bounds_;
+  gl::Program bounds_program_;
+  int bounds_levels_ = 0;
+  void build_depth_bounds();
 };
 
 }  // namespace fss

@@ -24,13 +24,16 @@ class Fuzzy final : public Technique {
   }
   std::vector<std::string> shader_files() const override { return {"src/techniques/fuzzy.glsl"}; }
   std::string generated_glsl() const override { return glsl_; }
-  void prepare(const Scene& /*scene*/) override {
+  void prepare(const Scene& scene) override {
     FuzzySystem fis = !options_.fis.empty() ? FuzzySystem::load(options_.fis)
                       : FuzzySystem::shipped(options_.shipped.empty() ? "paper" : options_.shipped);
     const int dims = fis.dimensions();
     size_ = options_.table_size_set ? options_.table_size
                                     : FuzzyTechniqueOptions::default_table_size(dims);
     glsl_ = features_glsl(fis.features());
+    for (std::size_t f : fis.features()) depth_bounds_ = depth_bounds_ || features()[f].depth_bounds;
+    depth_bounds_ = depth_bounds_ && options_.use_depth_bounds(scene.render.width, scene.render.height,
+                                                               scene.render.shadow_map_size);
     std::vector<float> table = fis.bake(size_);
     GLuint t;
     const GLenum target = dims == 3 ? GL_TEXTURE_3D : GL_TEXTURE_2D;
@@ -49,10 +52,12 @@ class Fuzzy final : public Technique {
     glTextureParameteri(t, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     glTextureParameteri(t, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
   }
+  bool needs_depth_bounds() const override { return depth_bounds_; }
   void bind(unsigned program, int first_unit) const override {
     // Features that filter the parts' maps (smooth_visibility) read the shared Poisson taps;
     // a location of -1 (no such feature compiled) is ignored by GL.
     bind_poisson(program);
+    glProgramUniform1i(program, glGetUniformLocation(program, "fss_use_depth_bounds"), depth_bounds_);
     glBindTextureUnit(first_unit, table_.get());
     glProgramUniform1i(program, glGetUniformLocation(program, "fss_fuzzy_table"), first_unit);
   }
@@ -62,9 +67,15 @@ class Fuzzy final : public Technique {
   gl::Texture table_;
   std::string glsl_;
   int size_ = 0;
+  bool depth_bounds_ = false;
 };
 }  // namespace
 std::unique_ptr<Technique> make_fuzzy_technique(const Parameters& p) { return std::make_unique<Fuzzy>(p); }
+
+bool FuzzyTechniqueOptions::use_depth_bounds(int width, int height, int map_size) const {
+  if (depth_bounds != DepthBounds::automatic) return depth_bounds == DepthBounds::on;
+  return 16.0 * width * height >= static_cast<double>(map_size) * map_size;
+}
 
 int FuzzyTechniqueOptions::default_table_size(int dimensions) {
   // 129 = 128 + 1 and 33 = 32 + 1 both put the paper terms' breakpoints (multiples of 1/4) on
@@ -84,6 +95,13 @@ FuzzyTechniqueOptions FuzzyTechniqueOptions::read(const Parameters& p) {
     o.shipped = value;
   } else {
     o.fis = p.file("fis");
+  }
+  if (p.has("depth_bounds")) {
+    const std::string v = p.string("depth_bounds");
+    if (v == "auto") o.depth_bounds = DepthBounds::automatic;
+    else if (v == "on") o.depth_bounds = DepthBounds::on;
+    else if (v == "off") o.depth_bounds = DepthBounds::off;
+    else p.fail("depth_bounds", fmt::format("expected \"auto\", \"on\" or \"off\", got \"{}\"", v));
   }
   o.table_size_set = p.has("fis_table_size");
   o.table_size = p.integer("fis_table_size", o.table_size, 1, 4096, "a positive integer <= 4096");

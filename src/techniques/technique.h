@@ -33,6 +33,9 @@ class Technique {
   virtual void prepare(const Scene& /*scene*/) {}
   // Binds its uniforms and textures to `program`, using texture units from `first_unit` on.
   virtual void bind(unsigned /*program*/, int /*first_unit*/) const {}
+  // True when its shaders read the depth-bounds pyramid (fss_depth_bounds); known after
+  // prepare(). The renderer then builds it after every shadow pass.
+  virtual bool needs_depth_bounds() const { return false; }
   // Parts from the technique's own parameters, for the stats line ("16 parts").
   virtual std::string describe() const { return name(); }
 };

@@ -34,6 +34,67 @@ float fss_compare(int i, vec2 uv, float ref, inout float zb, inout float wb) {
   return dot(w, lit);
 }
 
+// Gradient of the window depth over part i's map, d(ref)/d(uv), along the plane through P
+// with normal N (the receiver plane of receiver-plane depth bias). Over a plane the window depth
+// is an affine function of uv (both z/w and 1/w are linear in the projected coordinates), so
+// two tangent points about a texel away give it exactly. Zero when the plane is seen edge-on
+// by the part (no finite gradient).
+vec2 fss_depth_gradient(int i, vec3 P, vec3 N, vec2 uv, float ref) {
+  vec3 t1 = normalize(cross(N, abs(N.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0)));
+  vec3 t2 = cross(N, t1);
+  float z = max(dot(P - fss_parts[i].origin.xyz, fss_parts[i].forward.xyz), 1e-6);
+  float e = 4.0 * fss_parts[i].params.z * (fss_parts[i].origin.w == 1.0 ? z : 1.0);  // 4 texels
+  vec2 uv1, uv2;
+  float r1, r2, z1, z2;
+  fss_project(i, P + e * t1, N, uv1, r1, z1);
+  fss_project(i, P + e * t2, N, uv2, r2, z2);
+  vec2 a = uv1 - uv, b = uv2 - uv;
+  float det = a.x * b.y - a.y * b.x;
+  if (abs(det) < 1e-12) return vec2(0.0);
+  // Solve [a b]^T g = (r1 - ref, r2 - ref) for g.
+  float da = r1 - ref, db = r2 - ref;
+  return vec2(b.y * da - a.y * db, a.x * db - b.x * da) / det;
+}
+
+// The depth-bounds pyramid (src/shadowmaps/depth_bounds.comp), built only for techniques
+// that ask for it: per part, the (min, max) window depth over 8x8 texels at level 0, 16x16 at
+// level 1, and so on.
+uniform sampler2DArray fss_depth_bounds;
+uniform bool fss_use_depth_bounds;  // false: not built, every filter takes its taps
+
+// (min, max) window depth of part i's map over at least the square of half-width `reach`
+// texels around uv: 2x2 tiles of the first level whose tiles are at least 2 * reach wide
+// cover it (the tiles around uv reach half a tile past it either way). Parts of the square
+// outside the map are left out; the caller decides what outside means.
+vec2 fss_depth_bounds_at(int i, vec2 uv, float reach) {
+  float size = float(textureSize(fss_shadow_maps, 0).x);
+  int top = textureQueryLevels(fss_depth_bounds) - 1;
+  int k = clamp(int(ceil(log2(max(2.0 * reach / 8.0, 1.0)))), 0, top);
+  float tile = 8.0 * exp2(float(k));
+  ivec2 n = textureSize(fss_depth_bounds, k).xy;
+  ivec2 i0 = ivec2(floor(uv * size / tile - 0.5));
+  vec2 b = vec2(1.0, 0.0);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 2; ++x) {
+      vec2 t = texelFetch(fss_depth_bounds, ivec3(clamp(i0 + ivec2(x, y), ivec2(0), n - 1), i), k).xy;
+      b = vec2(min(b.x, t.x), max(b.y, t.y));
+    }
+  return b;
+}
+
+// Blocker search tap: the largest linear depth (nearest the receiver) among the 2x2 texels
+// at uv that block `ref`, folded into zmax; false when none blocks.
+bool fss_blocker_nearest(int i, vec2 uv, float ref, inout float zmax) {
+  if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return false;
+  vec4 d = textureGather(fss_shadow_maps, vec3(uv, float(i)), 0);
+  // Blocked texels keep their depth; lit ones drop to 0 so that max() ignores them.
+  vec4 b = mix(d, vec4(0.0), greaterThanEqual(d, vec4(ref)));
+  float m = max(max(b.x, b.y), max(b.z, b.w));
+  if (m <= 0.0) return false;
+  zmax = max(zmax, fss_linear_depth(i, m));
+  return true;
+}
+
 // Visibility of part i from P in [0, 1] (bilinear 2x2 comparison, or the nearest texel), and
 // the linear depth of the blockers among those texels (`blocked` = their bilinear weight).
 float fss_part_visibility(int i, vec3 P, vec3 N, out float blocker_depth, out float receiver_depth) {

@@ -87,6 +87,8 @@ struct EvalRow {
   int parts = 0;           // shadow maps (parts) the technique used
   ShadowMetrics metrics;
   double gpu_ms = 0.0;     // median of shadow + main pass GPU time
+  double shadow_ms = 0.0;  // median of the shadow pass alone (maps and their by-products)
+  double main_ms = 0.0;    // median of the main pass alone
 };
 
 // Renders and measures everything, writes results.csv, results.md (and reference_noise.csv
