@@ -70,7 +70,8 @@ configure_file(${FSS_ROOT}/cmake/version.h.in ${FSS_GENERATED}/include/fss/versi
 file(GLOB_RECURSE FSS_SHADERS CONFIGURE_DEPENDS ${FSS_ROOT}/src/*.glsl ${FSS_ROOT}/src/*.vert
      ${FSS_ROOT}/src/*.frag ${FSS_ROOT}/src/*.geom ${FSS_ROOT}/src/*.comp)
 set(FSS_EMBEDDED ${FSS_SHADERS} ${FSS_ROOT}/fis/paper.fll ${FSS_ROOT}/fis/paper-minmax.fll
-    ${FSS_ROOT}/fis/fitted.fll ${FSS_ROOT}/fis/smooth-visibility.fll)
+    ${FSS_ROOT}/fis/fitted.fll ${FSS_ROOT}/fis/smooth-visibility.fll ${FSS_ROOT}/fis/smooth-16.fll
+    ${FSS_ROOT}/fis/smooth-4.fll)
 string(REPLACE ";" "|" FSS_EMBEDDED_ARG "${FSS_EMBEDDED}")
 set(FSS_EMBED_CPP ${FSS_GENERATED}/embedded.cpp)
 add_custom_command(
@@ -154,6 +155,7 @@ if(FSS_INSTALL)
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES ${FSS_ROOT}/fis/paper.fll ${FSS_ROOT}/fis/paper-minmax.fll
                 ${FSS_ROOT}/fis/fitted.fll ${FSS_ROOT}/fis/smooth-visibility.fll
+                ${FSS_ROOT}/fis/smooth-16.fll ${FSS_ROOT}/fis/smooth-4.fll
           DESTINATION ${FSS_INSTALL_FISDIR})
   foreach(lib IN LISTS FSS_LIBRARIES)
     get_target_property(component ${lib} EXPORT_NAME)

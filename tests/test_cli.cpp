@@ -150,7 +150,7 @@ TEST_F(Cli, BadInputIsExitTwoWithOneMessageAndNothingWritten) {
                                                      "distance_spread), got 2"},
       {"fis eval " + path("three.fll") + " 0.5 0.5 2", "distance_spread 2"},
       {"fis fit " + scene_.string() + " --start " + path("three.fll") + " -o " + out,
-       "input 'distance_spread' has no AOV"},
+       "fis fit fits systems of two inputs"},
       {"nosuchcommand", "subcommand"},
   };
   for (const auto& c : cases) {

@@ -74,14 +74,20 @@ TEST(Eval, CliSmokeRunWritesEveryOutputAndReusesTheReference) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// A shipped analytic scene made small for a test: w x h pixels, 1024² maps.
+Scene small_analytic(const char* name, int w, int h) {
+  Scene scene = load_scene(fs::path(FSS_SOURCE_DIR) / "scenes/eval" / name);
+  scene.render.width = w;
+  scene.render.height = h;
+  scene.render.shadow_map_size = 1024;
+  return scene;
+}
+
 TEST(Eval, AnalyticSceneTellsSampledPartCountsApartOnTheReceiver) {
   // The shipped analytic scene with two occluders (a sphere and a box on the plane under a
   // 0.8 m light), made small: 96x72 pixels, 1024² maps, 400 reference rays.
   test::gl_context();
-  Scene scene = load_scene(fs::path(FSS_SOURCE_DIR) / "scenes/eval/analytic_overlap.toml");
-  scene.render.width = 96;
-  scene.render.height = 72;
-  scene.render.shadow_map_size = 1024;
+  const Scene scene = small_analytic("analytic_overlap.toml", 96, 72);
   const Frame ref = render_reference(scene, {.samples = 400, .seed = 1, .progress = false});
   ASSERT_EQ(ref.receiver.size(), ref.mask.size());
   for (std::size_t i = 0; i < ref.mask.size(); ++i)
@@ -118,9 +124,9 @@ TEST(Eval, AnalyticSceneTellsSampledPartCountsApartOnTheReceiver) {
   // The same 16 parts, each filtered over its own sub-light's penumbra (the smooth_visibility
   // feature, rendered as 1 - smooth_visibility by fis/smooth-visibility.fll): the filtered
   // maps tile the convolution with the whole light, so the banding between the parts' edges
-  // that sampled:16 shows goes (measured 0.030 -> 0.015, x0.51; sampled:64 is 0.012, and
+  // that sampled:16 shows goes (measured 0.030 -> 0.0122, x0.40; sampled:64 is 0.0117, and
   // on the objects, whose curved self-shadowing a per-part PCSS estimate fits less well, it is
-  // worse: 0.092 -> 0.12).
+  // a little worse: 0.092 -> 0.099).
   Scene s = scene;
   s.render.technique = "fuzzy";
   s.render.parts = 16;
@@ -128,7 +134,39 @@ TEST(Eval, AnalyticSceneTellsSampledPartCountsApartOnTheReceiver) {
   const ShadowMetrics smooth = compare_shadow(ref, Renderer(s).render());
   std::printf("smooth_visibility:16: receiver penumbra RMSE %.4f, object %.4f\n",
               smooth.receiver.penumbra_rmse, smooth.object.penumbra_rmse);
-  EXPECT_LT(smooth.receiver.penumbra_rmse, 0.7 * m[0].receiver.penumbra_rmse);
+  EXPECT_LT(smooth.receiver.penumbra_rmse, 0.55 * m[0].receiver.penumbra_rmse);
+}
+
+TEST(Eval, DefaultFuzzyBeatsAveragingFourTimesItsParts) {
+  // docs/evaluation.md's claim on a small copy of a shipped analytic scene (a sphere floating
+  // 0.5 m over the plane under a 0.3 m light; 128x96 pixels, 1024² maps, 1024 reference rays):
+  // technique = "fuzzy" with its defaults (fis smooth-16 for 16 parts, smooth-4 for 4) is at
+  // least as accurate on the receiver's penumbra as plain averaging of four times as many maps.
+  // Measured: fuzzy:16 0.0062 against sampled:64 0.0105; fuzzy:4 0.0124 against sampled:16
+  // 0.0299; the paper's system with 16 parts 0.093. The reference's noise at 1024 rays is
+  // about 0.002, well under the margins.
+  test::gl_context();
+  const Scene scene = small_analytic("analytic_sphere_small_light.toml", 128, 96);
+  const Frame ref = render_reference(scene, {.samples = 1024, .seed = 1, .progress = false});
+  auto error = [&](const std::string& technique, int parts, const char* fis = nullptr) {
+    Scene s = scene;
+    s.render.technique = technique;
+    s.render.parts = parts;
+    if (fis) s.render.technique_options.set("fis", fis);
+    const double e = compare_shadow(ref, Renderer(s).render()).receiver.penumbra_rmse;
+    std::printf("%s:%d%s%s: receiver penumbra RMSE %.4f\n", technique.c_str(), parts, fis ? "@" : "",
+                fis ? fis : "", e);
+    return e;
+  };
+  const double s16 = error("sampled", 16), s64 = error("sampled", 64);
+  const double f4 = error("fuzzy", 4), f16 = error("fuzzy", 16), paper = error("fuzzy", 16, "paper");
+  EXPECT_LT(s64, 0.5 * s16);  // the scene tells the part counts apart
+  EXPECT_LE(f16, s64);
+  EXPECT_LE(f4, s16);
+  EXPECT_GT(paper, s16);      // the paper's system, kept for reproducing it, does not
+  EXPECT_EQ(FuzzyTechniqueOptions::default_system(4), "smooth-4");
+  EXPECT_EQ(FuzzyTechniqueOptions::default_system(16), "smooth-16");
+  EXPECT_EQ(FuzzyTechniqueOptions::default_system(64), "smooth-16");
 }
 
 TEST(Eval, FitReducesThePenumbraError) {

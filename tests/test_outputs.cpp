@@ -34,7 +34,12 @@ double srgb_decode(int v) {
 const Frame& rendered_frame() {
   static const Frame frame = [] {
     test::gl_context();
-    Renderer r(test::sphere_over_plane(64, 0.5f, 0.3f, 0.6f, 16, "fuzzy"));
+    // The paper's system: its hard umbra (no part seen) shows beside the sphere from above, so
+    // the frame has all three regions (the default smooth_visibility system is exactly 1 only
+    // in the true umbra, which the sphere hides in this view).
+    Scene s = test::sphere_over_plane(64, 0.5f, 0.3f, 0.6f, 16, "fuzzy");
+    s.render.technique_options.set("fis", "paper");
+    Renderer r(s);
     return r.render();
   }();
   return frame;

@@ -171,6 +171,7 @@ TEST(Render, FuzzyShadowIsTheFuzzySystemOfVisibilityAndDistance) {
   test::gl_context();
   const int size = 96;
   Scene s = sphere_over_plane(size, 0.5f, 0.25f, 0.8f, 16, "fuzzy");
+  s.render.technique_options.set("fis", "paper");
   Frame f = Renderer(s).render();
   FuzzySystem fis = FuzzySystem::paper();
   double worst = 0.0;
@@ -190,6 +191,58 @@ TEST(Render, FuzzyShadowIsTheFuzzySystemOfVisibilityAndDistance) {
   }
   EXPECT_GT(exact_ends, 0);
   EXPECT_LT(worst, 1.0 / 256.0);
+}
+
+TEST(Render, DefaultFuzzyShadowIsItsSystemOfItsInputsWithExactEnds) {
+  // technique = "fuzzy" without fis: smooth-16 for 16 parts, reading visibility and
+  // smooth_visibility. fis_aov = "inputs" puts those two inputs into the visibility and
+  // distance AOVs (what fss fis fit reads), so the shadow can be checked against the system.
+  test::gl_context();
+  Scene s = sphere_over_plane(96, 0.5f, 0.25f, 0.8f, 16, "fuzzy");
+  // Seen from the side (45 degrees), so that the umbra under the sphere shows.
+  s.camera.position = {0.0f, 3.5f, 3.5f};
+  s.camera.up = {0.0f, 1.0f, 0.0f};
+  s.render.technique_options.set("fis_aov", "inputs");
+  const Frame f = Renderer(s).render();
+  const FuzzySystem fis = FuzzySystem::shipped("smooth-16");
+  ASSERT_EQ(fis.dimensions(), 2);
+  double worst = 0.0;
+  int lit = 0, umbra = 0, between = 0;
+  for (std::size_t i = 0; i < f.shadow.size(); ++i) {
+    if (!f.mask[i]) continue;
+    const double x[2] = {f.visibility[i], f.distance[i]};
+    worst = std::max(worst, std::abs(f.shadow[i] - fis.evaluate(x)));
+    // Every tap of every part lit: exactly lit; none: exactly umbra.
+    if (f.distance[i] == 1.0f) {
+      ASSERT_EQ(f.shadow[i], 0.0f) << i;
+      ++lit;
+    } else if (f.distance[i] == 0.0f) {
+      ASSERT_EQ(f.shadow[i], 1.0f) << i;
+      ++umbra;
+    } else {
+      ++between;
+    }
+  }
+  EXPECT_GT(lit, 0);
+  EXPECT_GT(umbra, 0);
+  EXPECT_GT(between, 100);
+  EXPECT_LT(worst, 1.0 / 256.0);  // the 129² table against fuzzylite
+}
+
+TEST(Render, DepthBoundsPyramidChangesNoPixel) {
+  // depth_bounds = "on" answers a part from the min-max pyramid where its whole footprint is
+  // on one side; "off" takes every tap. The answers are the taps' own, so the frames match
+  // (to float rounding of the same sums).
+  test::gl_context();
+  Scene s = sphere_over_plane(96, 0.5f, 0.25f, 0.8f, 16, "fuzzy");
+  s.render.technique_options.set("depth_bounds", "on");
+  const Frame on = Renderer(s).render();
+  s.render.technique_options.set("depth_bounds", "off");
+  const Frame off = Renderer(s).render();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < on.shadow.size(); ++i)
+    worst = std::max(worst, double(std::abs(on.shadow[i] - off.shadow[i])));
+  EXPECT_LT(worst, 1e-5);
 }
 
 TEST(Render, GeometryShaderPathEqualsLayeredPath) {

@@ -19,12 +19,16 @@ namespace fss {
 //                          two-input system, 33 for a three-input one (33^3 texels)
 struct FuzzyTechniqueOptions {
   // A shipped system by name (fss::FuzzySystem::shipped: "paper", "paper-minmax", ...), or a
-  // file; both empty = "paper". A value with no folder and no extension is a name.
+  // file; both empty = default_system(the scene's parts per light). A value with no folder and
+  // no extension is a name.
   std::string shipped;
   std::filesystem::path fis;
   int table_size = 129;
   bool table_size_set = false;  // false: default_table_size(the system's inputs)
   static int default_table_size(int dimensions);
+  // The shipped system fitted for the part count nearest `parts`: "smooth-4" below 8 parts,
+  // "smooth-16" from 8 on. fis = "paper" gives the paper's own system.
+  static std::string default_system(int parts);
   // [render] depth_bounds: whether features that filter the maps (smooth_visibility) build
   // the depth-bounds pyramid and skip the taps where it decides (same answer either way).
   // "auto" builds it when the image has at least 1/16 as many pixels as one map has texels:
@@ -32,6 +36,11 @@ struct FuzzyTechniqueOptions {
   // pixel and part, and on smaller images the reading costs more than it saves.
   enum class DepthBounds { automatic, on, off } depth_bounds = DepthBounds::automatic;
   bool use_depth_bounds(int width, int height, int map_size) const;
+  // [render] fis_aov: what the visibility and distance AOVs hold. "paper" (default): m / n
+  // and the occluder distance, whatever the system reads; "inputs": the system's own first
+  // two inputs in axis order (visibility, then its second feature), which is what
+  // `fss fis fit` fits a system on.
+  bool aov_inputs = false;
   // Throws InputError naming the file, line and key for a bad value or a missing file.
   static FuzzyTechniqueOptions read(const Parameters& parameters);
 };

@@ -1,4 +1,5 @@
 // fss fis eval FILE VISIBILITY DISTANCE [THIRD] | fss fis plot FILE -o OUT.png
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -14,9 +15,12 @@
 namespace fss::cli {
 
 namespace {
-// "paper" (or "builtin") names the compiled-in fis/paper.fll.
+// A shipped name (paper, smooth-16, ...; "builtin" is paper's older name) names a
+// compiled-in fis/<name>.fll; anything else is a file.
 FuzzySystem load_system(const std::string& file) {
-  if (file == "paper" || file == "builtin") return FuzzySystem::paper();
+  if (file == "builtin") return FuzzySystem::paper();
+  const auto names = FuzzySystem::shipped_names();
+  if (std::find(names.begin(), names.end(), file) != names.end()) return FuzzySystem::shipped(file);
   return FuzzySystem::load(file);
 }
 
@@ -36,7 +40,7 @@ void add_fis_commands(CLI::App& app) {
   };
   auto ea = std::make_shared<EvalArgs>();
   CLI::App* eval = fis->add_subcommand("eval", "evaluate a system (FLL, FIS or FCL) at one input");
-  eval->add_option("file", ea->file, "fuzzy system file, or 'paper' for the built-in one")->required();
+  eval->add_option("file", ea->file, "fuzzy system file, or a shipped name (paper, paper-minmax, fitted, smooth-16, smooth-4, ...)")->required();
   eval->add_option("values", ea->values,
                    "one value in [0, 1] per input, in the order visibility, distance, then the "
                    "system's other features (docs/fuzzy-system.md)")
@@ -62,7 +66,7 @@ void add_fis_commands(CLI::App& app) {
   };
   auto pa = std::make_shared<PlotArgs>();
   CLI::App* plot = fis->add_subcommand("plot", "draw the membership functions and control surface");
-  plot->add_option("file", pa->file, "fuzzy system file, or 'paper' for the built-in one")->required();
+  plot->add_option("file", pa->file, "fuzzy system file, or a shipped name (paper, paper-minmax, fitted, smooth-16, smooth-4, ...)")->required();
   plot->add_option("-o,--output", pa->output, "PNG to write")->required();
   plot->add_option("--resolution", pa->table, "control-surface grid side")->check(CLI::Range(8, 1024));
   plot->callback([pa] {

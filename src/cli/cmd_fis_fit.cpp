@@ -21,6 +21,7 @@ namespace {
 struct FitJob {
   std::vector<std::string> train, held_out;
   std::string output, start, cache = "out/fit-cache";
+  std::string start_spec;  // --start as the renderer's fis key: a shipped name or an absolute path
   int reference_samples = 0, parts = 16, max_evals = 300;
 };
 
@@ -29,6 +30,7 @@ FitSceneOptions fit_scene_options(const FitJob& job) {
   o.parts = job.parts;
   if (job.reference_samples > 0) o.reference_samples = job.reference_samples;
   o.cache = job.cache;
+  o.fis = job.start_spec;
   return o;
 }
 
@@ -41,7 +43,7 @@ void add_fis_fit_command(CLI::App& fis) {
   cmd->add_option("train", job->train, "training scenes (TOML)")->required();
   cmd->add_option("--held-out", job->held_out, "scenes kept out of the fit, to report its error on");
   cmd->add_option("-o,--output", job->output, "fitted system (FLL) to write")->required();
-  cmd->add_option("--start", job->start, "system to start from (default: fis/paper.fll)");
+  cmd->add_option("--start", job->start, "system to start from: a shipped name (paper, smooth-16, ...) or a file (default: paper)");
   cmd->add_option("--reference-samples", job->reference_samples, "reference rays per area light (default: the scene's)");
   cmd->add_option("--parts", job->parts, "light parts n of the fuzzy technique")->capture_default_str();
   cmd->add_option("--max-evals", job->max_evals, "objective evaluations")->capture_default_str();
@@ -50,8 +52,17 @@ void add_fis_fit_command(CLI::App& fis) {
     check_output_path(job->output, "-o");
     if (job->parts <= 0 || job->max_evals <= 0)
       throw InputError("--parts and --max-evals: expected positive numbers");
-    FuzzySystem system = job->start.empty() ? FuzzySystem::paper() : FuzzySystem::load(job->start);
-    FuzzySystem paper = job->start.empty() ? FuzzySystem::paper() : FuzzySystem::load(job->start);
+    // A value with no folder and no extension is a shipped name, as for the fis key.
+    const fs::path start_path(job->start);
+    const bool named = !job->start.empty() && !start_path.has_parent_path() && !start_path.has_extension();
+    auto load_start = [&] {
+      return job->start.empty() ? FuzzySystem::paper()
+             : named           ? FuzzySystem::shipped(job->start)
+                               : FuzzySystem::load(job->start);
+    };
+    FuzzySystem system = load_start();
+    FuzzySystem paper = load_start();
+    job->start_spec = job->start.empty() ? "paper" : named ? job->start : fs::absolute(start_path).string();
     require_fit_features(system);  // before any rendering
     fs::create_directories(job->cache);
     HeadlessContext context;
@@ -71,16 +82,16 @@ void add_fis_fit_command(CLI::App& fis) {
 
     std::string fll = fmt::format(
         "# Fitted by `fss fis fit` ({}, {} evaluations) to the ray-traced reference of: {}.\n"
-        "# Mean penumbra RMSE on those scenes (fuzzy, {} parts): {:.5f} -> {:.5f}.\n"
+        "# Mean receiver penumbra RMSE on those scenes (fuzzy, {} parts): {:.5f} -> {:.5f}.\n"
         "# Held out: {}. See docs/evaluation.md.\n",
         r.algorithm, r.evaluations, fmt::join(job->train, ", "), job->parts, r.initial_objective,
         r.final_objective, job->held_out.empty() ? std::string("none") : fmt::format("{}", fmt::join(job->held_out, ", ")));
     fll += system.to_fll();
     write_file_atomic(job->output, fll);
 
-    std::cout << fmt::format("{}: {} evaluations, train mean penumbra RMSE {:.5f} -> {:.5f}\n",
+    std::cout << fmt::format("{}: {} evaluations, train mean receiver penumbra RMSE {:.5f} -> {:.5f}\n",
                              r.algorithm, r.evaluations, r.initial_objective, r.final_objective);
-    std::cout << fmt::format("penumbra RMSE, {} parts           start    fitted   sampled:{}  sampled:{}\n",
+    std::cout << fmt::format("receiver penumbra RMSE, {} parts  start    fitted   sampled:{}  sampled:{}\n",
                              job->parts, job->parts, 4 * job->parts);
     auto report = [&](const char* set, std::vector<FitScene>& scenes, std::vector<Frame>& s64) {
       double sums[4] = {0, 0, 0, 0};

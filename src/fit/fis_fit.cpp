@@ -21,13 +21,18 @@
 namespace fss {
 
 void require_fit_features(const FuzzySystem& fis) {
-  const auto distance = find_feature("distance");
-  for (std::size_t f : fis.features())
-    if (f != 0 && f != distance)
-      throw InputError(fmt::format(
-          "{}: fis fit reads visibility and distance from the GPU's AOVs; input '{}' has no AOV, "
-          "so this system cannot be fitted",
-          fis.source(), features()[f].name));
+  if (fis.dimensions() != 2) {
+    std::string names;
+    for (std::size_t f : fis.features()) names += (names.empty() ? "" : ", ") + std::string(features()[f].name);
+    throw InputError(fmt::format(
+        "{}: fis fit fits systems of two inputs (visibility and one more feature, read back from "
+        "the GPU's two AOVs); this one reads {} ({}), so it cannot be fitted",
+        fis.source(), fis.dimensions(), names));
+  }
+}
+
+double fit_error(const ShadowMetrics& m) {
+  return m.receiver.penumbra_pixels > 0 ? m.receiver.penumbra_rmse : m.penumbra_rmse;
 }
 
 std::vector<float> fuzzy_shadow(const FuzzySystem& fis, const FitScene& s, int table) {
@@ -41,7 +46,7 @@ std::vector<float> fuzzy_shadow(const FuzzySystem& fis, const FitScene& s, int t
 }
 
 double fuzzy_penumbra_rmse(const FuzzySystem& fis, const FitScene& s, int table) {
-  return compare_shadow(s.reference, fuzzy_shadow(fis, s, table)).penumbra_rmse;
+  return fit_error(compare_shadow(s.reference, fuzzy_shadow(fis, s, table)));
 }
 
 namespace {
@@ -79,8 +84,9 @@ FisParameterisation::FisParameterisation(const FuzzySystem& fis) {
     const double eps = 1e-9 * (var.hi - var.lo);
     std::set<double> bps;
     for (auto& t : info[v]) {
-      if (t.kind != "Triangle" && t.kind != "Trapezoid" && t.kind != "Ramp")
-        throw InputError(fmt::format("fis fit: term kind {} of {} is not supported (Triangle, Trapezoid, Ramp)",
+      // A Rectangle's edges are breakpoints like the others (one spanning the range is fixed).
+      if (t.kind != "Triangle" && t.kind != "Trapezoid" && t.kind != "Ramp" && t.kind != "Rectangle")
+        throw InputError(fmt::format("fis fit: term kind {} of {} is not supported (Triangle, Trapezoid, Ramp, Rectangle)",
                                      t.kind, vars[v].name));
       for (double p : t.params)
         if (p > var.lo + eps && p < var.hi - eps) bps.insert(p);
@@ -193,7 +199,7 @@ double objective(const std::vector<double>& x, std::vector<double>& /*grad*/, vo
       if (s.gpu.mask[i])
         shadow[i] = static_cast<float>(
             FuzzySystem::sample_table(table, c.table, s.gpu.visibility[i], s.gpu.distance[i]));
-    sum += compare_shadow(s.reference, shadow).penumbra_rmse;
+    sum += fit_error(compare_shadow(s.reference, shadow));
   }
   const double f = sum / c.train->size() + penalty;
   if (f < c.best) {
@@ -258,6 +264,10 @@ FitScene make_fit_scene(const std::filesystem::path& file, const FitSceneOptions
   PreparedScene g = prepare_scene_with_environment(scene);
   g.scene.render.technique = "fuzzy";
   g.scene.render.parts = o.parts;
+  if (!o.fis.empty()) {
+    g.scene.render.technique_options.set("fis", o.fis);
+    g.scene.render.technique_options.set("fis_aov", "inputs");
+  }
   s.gpu = Renderer(g).render();
   if (sampled_4n) {
     g.scene.render.technique = "sampled";
@@ -277,8 +287,8 @@ FitComparison compare_fit(const FuzzySystem& start, const FuzzySystem& fitted,
   std::vector<float> sampled(scene.gpu.visibility.size());
   for (std::size_t k = 0; k < sampled.size(); ++k)
     sampled[k] = scene.gpu.mask[k] ? 1.0f - scene.gpu.visibility[k] : 0.0f;
-  c.sampled_n = compare_shadow(scene.reference, sampled).penumbra_rmse;
-  c.sampled_4n = compare_shadow(scene.reference, sampled_4n).penumbra_rmse;
+  c.sampled_n = fit_error(compare_shadow(scene.reference, sampled));
+  c.sampled_4n = fit_error(compare_shadow(scene.reference, sampled_4n));
   return c;
 }
 

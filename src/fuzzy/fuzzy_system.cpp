@@ -224,7 +224,7 @@ FuzzySystem FuzzySystem::paper() { return shipped("paper"); }
 
 std::vector<std::string> FuzzySystem::shipped_names() {
   // The fis/*.fll files that CMakeLists.txt embeds (FSS_EMBEDDED), in this order.
-  return {"paper", "paper-minmax", "fitted", "smooth-visibility"};
+  return {"paper", "paper-minmax", "fitted", "smooth-visibility", "smooth-16", "smooth-4"};
 }
 
 FuzzySystem FuzzySystem::shipped(const std::string& name) {

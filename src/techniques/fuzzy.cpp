@@ -26,11 +26,14 @@ class Fuzzy final : public Technique {
   std::string generated_glsl() const override { return glsl_; }
   void prepare(const Scene& scene) override {
     FuzzySystem fis = !options_.fis.empty() ? FuzzySystem::load(options_.fis)
-                      : FuzzySystem::shipped(options_.shipped.empty() ? "paper" : options_.shipped);
+                      : FuzzySystem::shipped(options_.shipped.empty()
+                                                 ? FuzzyTechniqueOptions::default_system(parts_per_light(scene))
+                                                 : options_.shipped);
     const int dims = fis.dimensions();
     size_ = options_.table_size_set ? options_.table_size
                                     : FuzzyTechniqueOptions::default_table_size(dims);
     glsl_ = features_glsl(fis.features());
+    if (options_.aov_inputs) glsl_ += "#define FSS_FUZZY_AOV_INPUTS 1\n";
     for (std::size_t f : fis.features()) depth_bounds_ = depth_bounds_ || features()[f].depth_bounds;
     depth_bounds_ = depth_bounds_ && options_.use_depth_bounds(scene.render.width, scene.render.height,
                                                                scene.render.shadow_map_size);
@@ -53,6 +56,15 @@ class Fuzzy final : public Technique {
     glTextureParameteri(t, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
   }
   bool needs_depth_bounds() const override { return depth_bounds_; }
+  // The most parts any one light is split into: what the shipped systems were fitted for.
+  int parts_per_light(const Scene& scene) const {
+    std::vector<int> count;
+    for (const LightPart& p : parts(scene)) {
+      if (p.light_index >= static_cast<int>(count.size())) count.resize(p.light_index + 1, 0);
+      ++count[p.light_index];
+    }
+    return count.empty() ? 1 : *std::max_element(count.begin(), count.end());
+  }
   void bind(unsigned program, int first_unit) const override {
     // Features that filter the parts' maps (smooth_visibility) read the shared Poisson taps;
     // a location of -1 (no such feature compiled) is ignored by GL.
@@ -71,6 +83,13 @@ class Fuzzy final : public Technique {
 };
 }  // namespace
 std::unique_ptr<Technique> make_fuzzy_technique(const Parameters& p) { return std::make_unique<Fuzzy>(p); }
+
+std::string FuzzyTechniqueOptions::default_system(int parts) {
+  // The shipped fits are for 4 and 16 parts; between them the nearer on a log scale (the
+  // geometric mean of 4 and 16 is 8). Both read smooth_visibility, which beats plain
+  // averaging of the same maps at any part count (docs/evaluation.md).
+  return parts < 8 ? "smooth-4" : "smooth-16";
+}
 
 bool FuzzyTechniqueOptions::use_depth_bounds(int width, int height, int map_size) const {
   if (depth_bounds != DepthBounds::automatic) return depth_bounds == DepthBounds::on;
@@ -102,6 +121,12 @@ FuzzyTechniqueOptions FuzzyTechniqueOptions::read(const Parameters& p) {
     else if (v == "on") o.depth_bounds = DepthBounds::on;
     else if (v == "off") o.depth_bounds = DepthBounds::off;
     else p.fail("depth_bounds", fmt::format("expected \"auto\", \"on\" or \"off\", got \"{}\"", v));
+  }
+  if (p.has("fis_aov")) {
+    const std::string v = p.string("fis_aov");
+    if (v != "paper" && v != "inputs")
+      p.fail("fis_aov", fmt::format("expected \"paper\" or \"inputs\", got \"{}\"", v));
+    o.aov_inputs = v == "inputs";
   }
   o.table_size_set = p.has("fis_table_size");
   o.table_size = p.integer("fis_table_size", o.table_size, 1, 4096, "a positive integer <= 4096");

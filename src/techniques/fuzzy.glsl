@@ -45,5 +45,11 @@ float fss_fuzzy_lookup(FSS_FUZZY_VEC x) {
 void fss_technique(vec3 P, vec3 N, out float shadow, out float visibility, out float distance) {
   FssAccum a = fss_accum_parts(P, N);
   fss_accum_end(a, visibility, distance);  // the AOVs stay visibility and distance
-  shadow = fss_fuzzy_lookup(fss_fuzzy_features(P, N, a));
+  FSS_FUZZY_VEC x = fss_fuzzy_features(P, N, a);
+  shadow = fss_fuzzy_lookup(x);
+#ifdef FSS_FUZZY_AOV_INPUTS
+  // For fitting (fis_aov = "inputs"): the system's first two inputs, in axis order.
+  visibility = x[0];
+  distance = x[1];
+#endif
 }

@@ -224,16 +224,16 @@ void plot_fuzzy_system(const FuzzySystem& system, const std::filesystem::path& p
                     slice_x, 1.0 - slice_x);
   gp += fmt::format("set title {}\n",
                     gnuplot_quote(third.empty()
-                                      ? std::string("shadow against visibility at fixed distances (direct evaluation)")
-                                      : fmt::format("shadow against visibility, {} = {}", inputs[2].name,
-                                                    third[slice_map])));
+                                      ? fmt::format("shadow against visibility at fixed {} (direct evaluation)", inputs[1].name)
+                                      : fmt::format("shadow against visibility at fixed {}, {} = {}", inputs[1].name,
+                                                    inputs[2].name, third[slice_map])));
   gp += "set xlabel 'visibility'\nset ylabel 'shadow'\nset yrange [-0.02:1.02]\n";
   gp += "set key inside top right vertical font ',10'\n";
   gp += "plot ";
   for (std::size_t s = 0; s < std::size(kSliceDistances); ++s)
-    gp += fmt::format("{}{} using 1:{} with lines lw 2 lc rgb '{}' title 'distance {}'",
+    gp += fmt::format("{}{} using 1:{} with lines lw 2 lc rgb '{}' title '{} {}'",
                       s ? ", " : "", gnuplot_quote((dir / "slices.dat").string()), s + 2,
-                      kColours[s], kSliceDistances[s]);
+                      kColours[s], inputs[1].name, kSliceDistances[s]);
   gp += "\nunset multiplot\nset output\n";
   write_text(dir / "plot.gp", gp);
 

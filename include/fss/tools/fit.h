@@ -11,6 +11,7 @@
 
 #include "fss/fuzzy.h"
 #include "fss/renderer.h"
+#include "fss/tools/eval.h"
 
 namespace fss {
 
@@ -28,6 +29,10 @@ struct FitSceneOptions {
   int parts = 16;
   std::optional<int> reference_samples;   // unset = the scene's [render] reference_samples
   std::filesystem::path cache = "out/fit-cache";
+  // The system to fit (a shipped name or a file; empty = the paper's): its first two inputs
+  // are rendered into the visibility and distance AOVs (fis_aov = "inputs"), so that a system
+  // reading smooth_visibility is fitted on that feature.
+  std::string fis;
 };
 FitScene make_fit_scene(const std::filesystem::path& file, const FitSceneOptions& options,
                         Frame* sampled_4n = nullptr);
@@ -42,12 +47,18 @@ FitComparison compare_fit(const FuzzySystem& start, const FuzzySystem& fitted,
                           const FitScene& scene, const Frame& sampled_4n);
 
 // The shadow the system gives on the scene's pixels (0 outside the mask), baked at `table`.
-// The fit reads the features from the GPU's AOVs, which hold visibility and distance only:
-// throws InputError naming the file and the feature for a system that reads any other.
+// The fit reads the features from two AOVs (the system's first two inputs, fis_aov =
+// "inputs"): throws InputError naming the file for a system of three inputs.
 void require_fit_features(const FuzzySystem& fis);
 
+// What the fit minimises and reports: the penumbra RMSE on the receiver (the ground catching
+// the shadow) where the reference knows it, else over every receiving pixel. The objects' own
+// pixels are left out because their error (terminators, self-shadowing at grazing light) is a
+// floor every technique shares (docs/evaluation.md), which a fit must not learn.
+double fit_error(const ShadowMetrics& m);
+
 std::vector<float> fuzzy_shadow(const FuzzySystem& fis, const FitScene& scene, int table);
-// Penumbra RMSE of that shadow against the reference.
+// fit_error of that shadow against the reference.
 double fuzzy_penumbra_rmse(const FuzzySystem& fis, const FitScene& scene, int table);
 
 // Free parameters that keep the system valid and monotone by construction: per variable, the
