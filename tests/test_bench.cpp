@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -137,17 +138,17 @@ TEST(BenchCli, SmokeRunWritesOneRowPerModelAndTechnique) {
   std::vector<std::vector<std::string>> rows;
   while (std::getline(csv, line))
     if (!line.empty()) rows.push_back(split(line, ','));
-  ASSERT_EQ(rows.size(), 5u * 3u);
+  ASSERT_EQ(rows.size(), 5u * 4u);
   auto col = [&](const char* name) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
   const std::vector<std::string> models = {"Elephant", "Bunny", "Lucy", "Dog", "Boboboy"};
-  const std::vector<std::string> techs = {"hard", "sampled", "fuzzy"};
+  const std::vector<std::string> techs = {"hard", "sampled", "fuzzy@paper", "fuzzy"};
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& r = rows[i];
     ASSERT_EQ(r.size(), header.size());
-    EXPECT_EQ(r[col("model")], models[i / 3]);
-    EXPECT_EQ(r[col("technique")], techs[i % 3]);
+    EXPECT_EQ(r[col("model")], models[i / 4]);
+    EXPECT_EQ(r[col("technique")], techs[i % 4]);
     const long target = std::stol(r[col("target_triangles")]);
     const long tris = std::stol(r[col("triangles")]);
     EXPECT_GT(target, 0);
@@ -160,8 +161,22 @@ TEST(BenchCli, SmokeRunWritesOneRowPerModelAndTechnique) {
     EXPECT_GE(std::stod(r[col("shadow_ms")]), 0.0);
     EXPECT_GE(std::stod(r[col("main_ms")]), 0.0);
     EXPECT_GE(std::stoi(r[col("parts")]), 1);
-    if (techs[i % 3] != "hard") EXPECT_EQ(r[col("parts")], "16");
+    if (techs[i % 4] != "hard") EXPECT_EQ(r[col("parts")], "16");
   }
+  // Techniques as fss eval writes them: NAME[:PARTS][@FIS]; a bad one is exit 2 naming it.
+  const std::string specs = std::string(FSS_CLI) + " bench --models " + meshes.string() + " -o " +
+                            (dir.path() / "specs").string() +
+                            " --scale-counts 0.002 --width 32 --height 18 --frames 1 --warmup 0"
+                            " --shadow-map-size 64 --only Elephant --techniques sampled:4,fuzzy:4@paper 2>&1";
+  ASSERT_EQ(std::system(specs.c_str()), 0) << specs;
+  std::ifstream spec_csv(dir.path() / "specs" / "bench.csv");
+  std::string spec_text((std::istreambuf_iterator<char>(spec_csv)), std::istreambuf_iterator<char>());
+  EXPECT_NE(spec_text.find(",sampled:4,"), std::string::npos) << spec_text;
+  EXPECT_NE(spec_text.find(",fuzzy:4@paper,"), std::string::npos) << spec_text;
+  const std::string bad = std::string(FSS_CLI) + " bench --models " + meshes.string() + " -o " +
+                          (dir.path() / "bad").string() + " --techniques sampled:zero 2>/dev/null";
+  const int bad_status = std::system(bad.c_str());
+  EXPECT_TRUE(WIFEXITED(bad_status) && WEXITSTATUS(bad_status) == 2);
   std::ifstream md(dir / "bench.md");
   std::stringstream mds;
   mds << md.rdbuf();

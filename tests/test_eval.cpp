@@ -50,7 +50,8 @@ TEST(Eval, CliSmokeRunWritesEveryOutputAndReusesTheReference) {
   const std::string csv = test::slurp(out / "results.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms,"
-            "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse,shadow_ms,main_ms");
+            "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse,shadow_ms,main_ms,"
+            "far_max_error,receiver_far_max_error");
   int lines = 0;
   for (char c : csv) lines += c == '\n';
   EXPECT_EQ(lines, 6);
@@ -148,18 +149,24 @@ TEST(Eval, DefaultFuzzyBeatsAveragingFourTimesItsParts) {
   test::gl_context();
   const Scene scene = small_analytic("analytic_sphere_small_light.toml", 128, 96);
   const Frame ref = render_reference(scene, {.samples = 1024, .seed = 1, .progress = false});
+  double far_default = 0.0;  // the default's largest error away from the penumbra
   auto error = [&](const std::string& technique, int parts, const char* fis = nullptr) {
     Scene s = scene;
     s.render.technique = technique;
     s.render.parts = parts;
     if (fis) s.render.technique_options.set("fis", fis);
-    const double e = compare_shadow(ref, Renderer(s).render()).receiver.penumbra_rmse;
-    std::printf("%s:%d%s%s: receiver penumbra RMSE %.4f\n", technique.c_str(), parts, fis ? "@" : "",
-                fis ? fis : "", e);
-    return e;
+    const ShadowMetrics m = compare_shadow(ref, Renderer(s).render());
+    std::printf("%s:%d%s%s: receiver penumbra RMSE %.4f, largest error 2 px from the penumbra %.4f\n",
+                technique.c_str(), parts, fis ? "@" : "", fis ? fis : "", m.receiver.penumbra_rmse,
+                m.receiver.far_max_error);
+    if (technique == "fuzzy" && !fis) far_default = std::max(far_default, m.receiver.far_max_error);
+    return m.receiver.penumbra_rmse;
   };
   const double s16 = error("sampled", 16), s64 = error("sampled", 64);
   const double f4 = error("fuzzy", 4), f16 = error("fuzzy", 16), paper = error("fuzzy", 16, "paper");
+  // Lit stays lit and umbra umbra: on the ground, 2 pixels away from the reference's penumbra
+  // no error reaches 0.02.
+  EXPECT_LE(far_default, 0.02);
   EXPECT_LT(s64, 0.5 * s16);  // the scene tells the part counts apart
   EXPECT_LE(f16, s64);
   EXPECT_LE(f4, s16);

@@ -1,7 +1,8 @@
 #pragma once
 // The fuzzy inference system that turns a point's features (visibility, distance, ...) into a
 // shadow amount (paper, section "Fuzzy Soft Shadow"). The system is data: an FLL, FIS or FCL
-// file read by fuzzylite, fis/paper.fll by default. See docs/fuzzy-system.md.
+// file read by fuzzylite: fis/smooth-16.fll or fis/smooth-4.fll by default (by part count),
+// fis/paper.fll for the paper's own. See docs/fuzzy-system.md.
 #include <filesystem>
 #include <memory>
 #include <span>
@@ -13,7 +14,8 @@
 namespace fss {
 
 // The [render] keys of the "fuzzy" technique, read by it (src/techniques/fuzzy.cpp):
-//   fis = "file.fll"       the fuzzy system (FLL, FIS or FCL); absent = fis/paper.fll
+//   fis = "file.fll"       the fuzzy system (FLL, FIS or FCL) or a shipped name ("paper");
+//                          absent = FuzzyTechniqueOptions::default_system(parts per light)
 //   fis_table_size = 129   side of the baked lookup table along every axis, texels (129 puts
 //                          the paper terms' breakpoints on texel centres); absent = 129 for a
 //                          two-input system, 33 for a three-input one (33^3 texels)

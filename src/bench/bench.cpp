@@ -15,6 +15,7 @@
 
 #include "fss/ar/environment.h"
 #include "fss/tools/bench.h"
+#include "fss/tools/eval.h"
 #include "bench/bench_models.h"
 #include "fss/tools/stats.h"
 #include "fss/context.h"
@@ -45,11 +46,18 @@ std::string utc_now() {
 // the shadow falls beside the model, in view.
 Scene bench_scene(const BenchOptions& o, const std::filesystem::path& mesh,
                   const std::string& technique) {
+  // NAME[:PARTS][@FIS] as fss eval takes it: "sampled:64", "fuzzy:4", "fuzzy@paper".
+  const TechniqueSpec spec = parse_technique_spec(technique);
   Scene s;
   s.file = "bench";
   s.render.width = o.width;
   s.render.height = o.height;
-  s.render.technique = technique;
+  s.render.technique = spec.name;
+  if (!spec.fis.empty()) {
+    const std::filesystem::path f(spec.fis);
+    s.render.technique_options.set(
+        "fis", f.has_parent_path() || f.has_extension() ? std::filesystem::absolute(f).string() : spec.fis);
+  }
   s.render.ambient = 0.3f;
   s.render.shadow_map_size = o.shadow_map_size;
   s.camera.position = {0.0f, 1.3f, 2.6f};
@@ -62,7 +70,7 @@ Scene bench_scene(const BenchOptions& o, const std::filesystem::path& mesh,
   light.center = {-1.6f, 3.0f, 1.2f};
   light.normal = glm::normalize(glm::vec3(0.0f, 0.5f, 0.0f) - light.center);
   light.size = {1.0f, 1.0f};
-  light.parts = o.parts;
+  light.parts = spec.parts > 0 ? spec.parts : o.parts;
   s.lights.push_back(light);
   Object obj;
   obj.mesh = mesh;
@@ -161,10 +169,13 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
   if (!(o.scale_counts > 0.0))
     throw InputError(fmt::format("--scale-counts {}: expected a positive factor", o.scale_counts));
   if (o.techniques.empty()) throw InputError("--techniques: expected at least one technique");
-  for (const auto& t : o.techniques)
-    if (!is_technique(t))
-      throw InputError(fmt::format("--techniques: unknown technique '{}', expected one of {}", t,
-                                   fmt::join(technique_names(), ", ")));
+  for (const auto& t : o.techniques) {
+    try {
+      parse_technique_spec(t);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("--techniques: {}", e.what()));
+    }
+  }
   std::vector<BenchModelSpec> models;
   for (const auto& m : paper_models())
     if (o.only.empty() || std::find(o.only.begin(), o.only.end(), m.name) != o.only.end())
@@ -284,7 +295,7 @@ std::string bench_markdown(const BenchReport& r) {
     s += fmt::format("| {} | {} | {} | {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} |\n",
                      x.model, x.source, paper, x.triangles, x.technique, x.parts, x.frame_ms, x.fps,
                      x.shadow_ms, x.main_ms,
-                     x.technique == "fuzzy" ? fmt::format("{:.2f}", x.paper_fps) : "");
+                     x.technique == "fuzzy@paper" ? fmt::format("{:.2f}", x.paper_fps) : "");
   }
   s += "\nFrame ms: wall time of one `Renderer::draw` into an offscreen framebuffer plus "
        "`glFinish`; FPS = 1000 / median frame ms. GPU pass times: medians of GL timestamp "
@@ -300,7 +311,7 @@ std::string bench_table(const BenchReport& r) {
   for (const auto& x : r.rows)
     s += fmt::format("{:<9} {:>10} {:<8} {:>5} {:>10.2f} {:>8.2f} {:>10.2f} {:>10.2f} {:>9}\n",
                      x.model, x.triangles, x.technique, x.parts, x.frame_ms, x.fps, x.shadow_ms,
-                     x.main_ms, x.technique == "fuzzy" ? fmt::format("{:.2f}", x.paper_fps) : "");
+                     x.main_ms, x.technique == "fuzzy@paper" ? fmt::format("{:.2f}", x.paper_fps) : "");
   return s;
 }
 

@@ -21,7 +21,7 @@ namespace {
 
 struct BenchArgs {
   BenchOptions options;
-  std::string models, out = "out/bench", techniques = "hard,sampled,fuzzy", only;
+  std::string models, out = "out/bench", techniques = "hard,sampled,fuzzy@paper,fuzzy", only;
 };
 
 std::vector<std::string> split_commas(const std::string& s) {
@@ -48,7 +48,7 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--frames", a->options.frames, "timed frames per model and technique")
       ->capture_default_str();
   cmd->add_option("--warmup", a->options.warmup, "untimed frames before them")->capture_default_str();
-  cmd->add_option("--techniques", a->techniques, "comma-separated techniques")->capture_default_str();
+  cmd->add_option("--techniques", a->techniques, "comma-separated techniques, NAME[:PARTS][@FIS] as in fss eval (e.g. sampled:64,fuzzy:4,fuzzy@paper)")->capture_default_str();
   cmd->add_option("-o,--output,--out", a->out,
                   "folder for bench.csv, bench.md and the built models (--out: older name)")
       ->capture_default_str();

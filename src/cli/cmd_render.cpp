@@ -17,6 +17,7 @@ void add_render_command(CLI::App& app) {
                   "NAME=FILE: also write an output variable (shadow, visibility, distance, "
                   "region, mask); FILE .png (16-bit grey; region, mask 8-bit) or .exr (float)");
   cmd->add_option("--technique", job->technique, "override [render] technique");
+  cmd->add_option("--fis", job->fis, "override [render] fis: a shipped system (paper, smooth-16, ...) or a file");
   auto* parts = cmd->add_option("--parts,--samples", job->parts,
                                 "override every light's number of parts n (--samples: older name)");
   cmd->add_flag("--stats", job->print_stats, "print GPU pass times, triangles and shadow-map memory");

@@ -55,6 +55,14 @@ void run_render_job(const RenderJob& job) {
         scene.file.string(), scene.file.string()));
   if (!job.technique.empty()) scene.render.technique = job.technique;
   if (job.parts > 0) scene.render.parts = job.parts;
+  if (!job.fis.empty()) {
+    // As the fis key: a value with no folder and no extension is a shipped name; a file is
+    // relative to the working directory here (not to the scene). Checked as the key is.
+    const std::filesystem::path f(job.fis);
+    const bool named = !f.has_parent_path() && !f.has_extension();
+    scene.render.technique_options.set("fis", named ? job.fis : std::filesystem::absolute(f).string(), "--fis");
+    check_technique_parameters(scene.render.technique_options);
+  }
 
   if (scene.render.technique == "reference") {
     // The CPU ray tracer: no GL, same outputs; its progress bar shows on a terminal.

@@ -17,6 +17,7 @@ struct RenderJob {
   std::vector<std::pair<std::string, std::string>> aovs;  // name, file (.png or .exr)
   std::string technique;              // override, empty = the scene's
   int parts = 0;                      // light parts n, override when > 0
+  std::string fis;                    // [render] fis override (a shipped name or a file), or empty
   bool print_stats = false;
 };
 

@@ -235,13 +235,15 @@ void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const 
   // The first eight columns are the older file's, so that readers of it keep working.
   std::string csv =
       "scene,technique,parts,rmse,penumbra_rmse,max_error,ssim,gpu_ms,"
-      "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse,shadow_ms,main_ms\n";
+      "receiver_rmse,receiver_penumbra_rmse,object_rmse,object_penumbra_rmse,shadow_ms,main_ms,"
+      "far_max_error,receiver_far_max_error\n";
   for (auto& r : rows) {
     const ShadowMetrics& m = r.metrics;
-    csv += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.3f}\n",
+    csv += fmt::format("{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.3f},{:.5f},{:.5f}\n",
                        r.scene, r.technique, r.parts, m.rmse, m.penumbra_rmse, m.max_error, m.ssim,
                        r.gpu_ms, m.receiver.rmse, m.receiver.penumbra_rmse, m.object.rmse,
-                       m.object.penumbra_rmse, r.shadow_ms, r.main_ms);
+                       m.object.penumbra_rmse, r.shadow_ms, r.main_ms, m.far_max_error,
+                       m.receiver.far_max_error);
   }
   write_file_atomic(out / "results.csv", csv);
   bool any_noise = false;
@@ -279,14 +281,15 @@ void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const 
                             info.noise->object.penumbra_rmse);
       md += fmt::format("\n## {} (reference: {} rays per area light{})\n\n", r.scene, info.samples, noise);
       md += "| technique | maps | RMSE | penumbra RMSE | receiver RMSE | receiver penumbra RMSE "
-            "| object RMSE | object penumbra RMSE | max error | SSIM | GPU ms | shadow + main ms |\n"
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+            "| object RMSE | object penumbra RMSE | max error | max error 2 px from penumbra (receiver) | SSIM | GPU ms | shadow + main ms |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     }
     const ShadowMetrics& m = r.metrics;
-    md += fmt::format("| {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.3f} | {:.4f} | {:.2f} | {:.1f} + {:.1f} |\n",
+    md += fmt::format("| {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.3f} | {:.3f} ({:.3f}) | {:.4f} | {:.2f} | {:.1f} + {:.1f} |\n",
                       r.technique, r.parts, m.rmse, m.penumbra_rmse, m.receiver.rmse,
                       m.receiver.penumbra_rmse, m.object.rmse, m.object.penumbra_rmse, m.max_error,
-                      m.ssim, r.gpu_ms, r.shadow_ms, r.main_ms);
+                      m.far_max_error, m.receiver.far_max_error, m.ssim, r.gpu_ms, r.shadow_ms,
+                      r.main_ms);
   }
   write_file_atomic(out / "results.md", md);
 }

@@ -72,6 +72,19 @@ ShadowMetrics compare_shadow(const Frame& ref, const std::vector<float>& shadow)
   double sum[3] = {}, psum[3] = {};
   std::size_t n[3] = {}, pn[3] = {};
   std::vector<float> a(N, 0.0f), b(N, 0.0f);
+  // Pixels within kFarFromPenumbra (Chebyshev distance) of a reference penumbra pixel.
+  const int W = ref.width, H = ref.height, R = ShadowMetrics::kFarFromPenumbra;
+  std::vector<std::uint8_t> near(N, 0);
+  if (static_cast<std::size_t>(W) * H == N)
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * W + x;
+        if (!ref.mask[i] || !(ref.shadow[i] > 0.0f && ref.shadow[i] < 1.0f)) continue;
+        for (int v = std::max(y - R, 0); v <= std::min(y + R, H - 1); ++v)
+          for (int u = std::max(x - R, 0); u <= std::min(x + R, W - 1); ++u)
+            near[static_cast<std::size_t>(v) * W + u] = 1;
+      }
+  double far[3] = {};
   for (std::size_t i = 0; i < N; ++i) {
     if (!ref.mask[i]) continue;
     a[i] = ref.shadow[i];
@@ -82,6 +95,7 @@ ShadowMetrics compare_shadow(const Frame& ref, const std::vector<float>& shadow)
     const int part = split ? (ref.receiver[i] ? 1 : 2) : -1;
     for (int k = 0; k < 3; ++k) {
       if (k != 0 && k != part) continue;
+      if (!penumbra && !near[i]) far[k] = std::max(far[k], std::abs(d));
       sum[k] += d * d;
       ++n[k];
       if (penumbra) {
@@ -96,7 +110,8 @@ ShadowMetrics compare_shadow(const Frame& ref, const std::vector<float>& shadow)
   m.rmse = root(sum[0], n[0]);
   m.penumbra_rmse = root(psum[0], pn[0]);
   RegionErrors* parts[3] = {nullptr, &m.receiver, &m.object};
-  for (int k = 1; k < 3; ++k) *parts[k] = {root(sum[k], n[k]), root(psum[k], pn[k]), n[k], pn[k]};
+  m.far_max_error = far[0];
+  for (int k = 1; k < 3; ++k) *parts[k] = {root(sum[k], n[k]), root(psum[k], pn[k]), n[k], pn[k], far[k]};
   m.ssim = ssim(a, b, ref.width, ref.height, ref.mask);
   return m;
 }

@@ -35,7 +35,8 @@ struct BenchOptions {
   int parts = 16;                     // light parts n (the paper's)
   int frames = 20;                    // timed frames per model and technique
   int warmup = 5;                     // untimed frames first
-  std::vector<std::string> techniques{"hard", "sampled", "fuzzy"};
+  // The paper's FSS is fuzzy@paper (its Paper FPS column); fuzzy alone is today's default.
+  std::vector<std::string> techniques{"hard", "sampled", "fuzzy@paper", "fuzzy"};
   double scale_counts = 1.0;          // multiplies every triangle count (smoke tests: 0.01)
   int shadow_map_size = 1024;         // side of each part's shadow map, texels
   bool images = false;                // also write <model>-<technique>.png (one render)

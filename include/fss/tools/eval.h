@@ -16,6 +16,7 @@ namespace fss {
 struct RegionErrors {
   double rmse = 0.0, penumbra_rmse = 0.0;  // 0 when the set (or its penumbra) is empty
   std::size_t pixels = 0, penumbra_pixels = 0;
+  double far_max_error = 0.0;  // as ShadowMetrics::far_max_error, over this set
 };
 
 // Errors of a shadow image against the reference's, over the reference's receiving pixels
@@ -24,6 +25,11 @@ struct ShadowMetrics {
   double rmse = 0.0;           // root mean square error over receiving pixels
   double penumbra_rmse = 0.0;  // the same over the reference's penumbra (0 when it has none)
   double max_error = 0.0;      // largest absolute error over receiving pixels
+  // Largest absolute error where the reference is exactly lit or exactly umbra and no
+  // penumbra pixel of it lies within kFarFromPenumbra pixels: lit must stay lit and umbra
+  // umbra away from every penumbra (a technique's blur may reach into the next pixels).
+  double far_max_error = 0.0;
+  static constexpr int kFarFromPenumbra = 2;
   double ssim = 1.0;           // mean SSIM (Wang et al. 2004) over receiving pixels
   std::size_t pixels = 0, penumbra_pixels = 0;
   // The same pixels split by what they show, from the reference's receiver mask
