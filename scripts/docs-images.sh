@@ -75,7 +75,7 @@ montage "$IMG/sphere-techniques.png" 4 300 225 \
 # Panorama lighting (docs/lighting.md), shadows on real depth (docs/depth.md), AR (docs/ar.md).
 "$FSS" render scenes/staging/city.toml -o "$IMG/staging-city.png"
 "$FSS" render scenes/depth/aloe.toml -o "$IMG/depth-aloe.png" --aov region="$IMG/depth-aloe-region.png"
-montage "$IMG/depth-aloe-detail.png" 1 400 225 "$IMG/depth-aloe.png@150,330,445,496"
+montage "$IMG/depth-aloe-detail.png" 1 400 225 "$IMG/depth-aloe.png@105,355,400,521"
 "$FSS" render scenes/depth/aloe_ball.toml -o "$TMP/ball.png" --aov region="$TMP/ball-region.png"
 montage "$IMG/depth-aloe-ball.png" 2 641 555 "$TMP/ball.png" "$TMP/ball-region.png"
 "$FSS" ar scenes/ar/bunny_left01.toml --image data/photos/left03.jpg -o "$IMG/ar-left03.png"

@@ -35,8 +35,8 @@ for t in pcss sampled_16 fuzzy_16 fuzzy_16_paper fuzzy_16_fis_fitted.fll; do
   cp "$OUT/bunny-$t-error.png" "docs/img/eval-bunny-$t-error.png"
 done
 # Analytic scenes, with the reference's own noise (a second reference, another seed). GPU
-# times are of 3 frames: 64 maps of 2048² take seconds a frame on llvmpipe.
-"$FSS" eval $ANALYTIC_TRAIN $ANALYTIC_HELD -o "$OUT-analytic" --frames 3 --reference-noise \
+# times are medians of 7 frames: 64 maps of 2048² take about a second a frame on llvmpipe.
+"$FSS" eval $ANALYTIC_TRAIN $ANALYTIC_HELD -o "$OUT-analytic" --frames 7 --reference-noise \
   --techniques hard,pcss,sampled:4,sampled:16,sampled:64,fuzzy:4,fuzzy:16,fuzzy:4@paper,fuzzy:16@paper,fuzzy:16@fis/fitted.fll
 
 scripts/update-evaluation-doc.sh

@@ -29,7 +29,7 @@ pivot() { awk -F, -v held="$HELD" -f scripts/pivot-results.awk "$@" "$A"; }
   echo
   pivot -v col=16 -v fmt=%.3f
   echo
-  echo "**GPU ms, shadow + main pass** (median of 3 frames, llvmpipe; the last column: the default"
+  echo "**GPU ms, shadow + main pass** (median of 7 frames, llvmpipe; the last column: the default"
   echo "with 16 parts over averaging 64 maps):"
   echo
   pivot -v col=8 -v fmt=%.1f -v ratio_num=fuzzy:16 -v ratio_den=sampled:64
