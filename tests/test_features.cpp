@@ -184,6 +184,24 @@ int exact_ends(const fss::Frame& f) {
 }
 }  // namespace
 
+// A bake of size^inputs entries is bounded (2^24): fis_table_size 4000 on a three-input system
+// (64 G evaluations) is refused when the technique is prepared, naming the key and the most
+// per side.
+TEST(FuzzyFeatures, BakedTableBeyondTheLimitIsRefused) {
+  fss::test::gl_context();
+  fss::test::TempDir dir("fss_features");
+  fss::Scene s = scene_with_system(dir, fss::test::kThreeInputFll, 16);
+  s.render.technique_options.set("fis_table_size", std::int64_t{4000});
+  try {
+    fss::Renderer r(s);
+    ADD_FAILURE() << "a 4000^3 table was accepted";
+  } catch (const fss::InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("fis_table_size 4000: a 3-input system bakes 4000^3 entries"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("at most 256 per side"), std::string::npos) << msg;
+  }
+}
+
 // The paper's system with a third input that no rule reads: the GPU's 3D lookup at the AOVs'
 // visibility and distance equals the CPU's (the table is constant along the third axis), so
 // the axes and the generated GLSL line up; the ends stay exact.

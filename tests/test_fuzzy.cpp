@@ -264,6 +264,18 @@ TEST(FuzzyErrors, WrongVariableCount) {
   EXPECT_NE(msg.find("found 1 input and 1 output"), std::string::npos) << msg;
 }
 
+// A centroid resolution of 2e9 made every evaluation, and so the bake, take hours: refused
+// with the limit, naming the file and the output.
+TEST(FuzzyErrors, DefuzzifierResolutionPastTheLimit) {
+  std::string text = read(std::filesystem::path(FSS_SOURCE_DIR) / "fis/paper.fll");
+  const auto at = text.find("Centroid ");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, text.find('\n', at) - at, "Centroid 2000000000");
+  auto msg = input_error_of([&] { fss::FuzzySystem::parse(text, "fll", "huge.fll"); });
+  EXPECT_NE(msg.find("huge.fll: output shadow: defuzzifier resolution 2000000000 exceeds the limit 100000"),
+            std::string::npos) << msg;
+}
+
 TEST(FuzzyErrors, MissingFile) {
   auto msg = input_error_of([] { fss::FuzzySystem::load(kData / "no_such_system.fll"); });
   EXPECT_NE(msg.find("no_such_system.fll: cannot open file"), std::string::npos) << msg;

@@ -223,6 +223,49 @@ TEST(MeshLoad, MissingCorruptAndEmptyFilesThrowInputErrorNamingTheFile) {
   }
 }
 
+// Files whose data do not match their header: Assimp's readers let these through (an OFF face
+// index out of range came out as a different mesh, exit 0) or read out of bounds (a binary PLY
+// cut short crashed, an out-of-range PLY index crashed). Each is InputError with what is wrong.
+TEST(MeshLoad, DataThatContradictsTheHeaderIsRefusedWithWhatIsWrong) {
+  TempDir dir;
+  const std::string tri = "0 0 0\n1 0 0\n0 1 0\n";
+  const std::string ply_head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                               "property float y\nproperty float z\nelement face 1\n"
+                               "property list uchar int vertex_indices\nend_header\n";
+  std::string binary = "ply\nformat binary_little_endian 1.0\nelement vertex 300\nproperty float x\n"
+                       "property float y\nproperty float z\nelement face 100\n"
+                       "property list uchar int vertex_indices\nend_header\n";
+  binary += std::string(600, '\0');  // 50 of the 300 vertices, no faces
+  const struct {
+    const char* name;
+    std::string text;
+    const char* expect;
+  } cases[] = {
+      {"index.off", "OFF\n3 1 0\n" + tri + "3 0 1 9\n", "face 0: vertex index 9 is out of range"},
+      {"negative.off", "OFF\n3 1 0\n" + tri + "3 0 -1 2\n", "vertex index -1 is out of range"},
+      {"fewfaces.off", "OFF\n3 2 0\n" + tri + "3 0 1 2\n", "declares 2 faces, the file holds 1"},
+      {"fewverts.off", "OFF\n4 1 0\n" + tri, "declares 4 vertices, the file holds 3"},
+      {"counts.off", "OFF\nthree 1 0\n" + tri, "expected the OFF counts"},
+      {"index.ply", ply_head + tri + "3 0 1 7\n", "face 0: vertex index 7 is out of range"},
+      {"short.ply", ply_head + tri + "3 0 1\n", "face 0: expected 3 items of vertex_indices"},
+      {"cut.ply", ply_head + tri, "declares 1 face elements, the file holds 0"},
+      {"binary.ply", binary, "the file holds 600 (cut short?)"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path file = dir.path() / c.name;
+    write(file, c.text);
+    try {
+      fss::load_mesh(file);
+      ADD_FAILURE() << "no InputError for " << c.name;
+    } catch (const fss::InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(file.string() + ": cannot read mesh: "), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
+    }
+  }
+}
+
 TEST(MeshLoad, CgalMeshesLoadWhenPresent) {
   const fs::path dir = fs::path(FSS_SOURCE_DIR) / "data" / "meshes";
   const struct {

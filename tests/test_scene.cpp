@@ -374,6 +374,8 @@ TEST(SceneParse, EveryClassOfBadInputThrowsInputErrorNamingFileLineAndKey) {
        "camera.target"},
       {"unknown technique", L + "[render]\ntechnique = \"blurry\"\n", 3, "render.technique",
        "\"blurry\""},
+      {"reference rays past the limit", L + "[render]\nreference_samples = 2000000000\n", 3,
+       "render.reference_samples", "<= 65536"},
       {"unknown projection", L + "[camera]\nprojection = \"fisheye\"\n", 3, "camera.projection",
        "\"perspective\", \"orthographic\""},
       {"unknown light type", "[[light]]\ntype = \"spot\"\n", 2, "light[0].type", "\"spot\""},

@@ -28,6 +28,8 @@ struct FuzzyTechniqueOptions {
   int table_size = 129;
   bool table_size_set = false;  // false: default_table_size(the system's inputs)
   static int default_table_size(int dimensions);
+  // Most entries a baked table may have (size^inputs): 2^24, e.g. 4096^2 or 256^3.
+  static constexpr double kMaxTableEntries = 16777216.0;
   // The shipped system fitted for the part count nearest `parts`: "smooth-4" below 8 parts,
   // "smooth-16" from 8 on. fis = "paper" gives the paper's own system.
   static std::string default_system(int parts);

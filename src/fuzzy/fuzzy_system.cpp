@@ -32,6 +32,9 @@ int calibration_samples(std::size_t other_axes) { return other_axes <= 1 ? 65 : 
 
 // The most inputs a system may have: the table is a 2D or 3D texture (docs/fuzzy-system.md).
 constexpr std::size_t kMaxInputs = 3;
+// The largest centroid (integral defuzzifier) resolution accepted: fuzzylite's default is
+// 100 (fss's systems use 200 to 600); 100,000 still bakes a 129^2 table in minutes.
+constexpr int kMaxResolution = 100000;
 
 // fuzzylite prints numbers with 3 fixed decimals by default, which would make to_fll() and
 // parameters() lose precision; 15 significant digits in general format keep "0.25" short and
@@ -206,6 +209,13 @@ FuzzySystem FuzzySystem::parse(const std::string& text, const std::string& forma
   std::string status;
   if (!e.isReady(&status))
     throw InputError(fmt::format("{}: fuzzy system is not ready: {}", name, status));
+  // Every evaluation integrates the output over `resolution` points, and a bake evaluates
+  // the table's entries: an unbounded resolution is an unbounded bake (a hang, not an error).
+  if (auto* integral = dynamic_cast<fl::IntegralDefuzzifier*>(e.getOutputVariable(0)->getDefuzzifier());
+      integral && integral->getResolution() > kMaxResolution)
+    throw InputError(fmt::format("{}: output {}: defuzzifier resolution {} exceeds the limit {} "
+                                 "(docs/fuzzy-system.md)", name, e.getOutputVariable(0)->getName(),
+                                 integral->getResolution(), kMaxResolution));
   for (auto* var : impl->variables())
     if (!(var->getMaximum() > var->getMinimum()) || !std::isfinite(var->range()))
       throw InputError(fmt::format("{}: variable {} needs a finite range minimum < maximum", name,

@@ -18,6 +18,7 @@
 #include "fss/error.h"
 #include "fss/io.h"
 #include "fss/mesh.h"
+#include "scene/mesh_check.h"
 
 namespace fss {
 
@@ -255,14 +256,19 @@ Material read_material(const aiScene* scene, unsigned index, const std::filesyst
 }  // namespace
 
 Model load_model(const std::filesystem::path& file) {
+  check_mesh_file(file);  // what Assimp's OFF and PLY readers let through
   Assimp::Importer importer;
   // Points and lines are of no use to a shadow caster: SortByPType drops them.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   // No aiProcess_GenSmoothNormals: on indexed input (glTF, PLY) it gives each vertex the normal
   // of its last face; generate_normals does it. JoinIdenticalVertices welds only vertices
   // whose every attribute (position, normal, texture coordinates) is equal.
-  const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                         aiProcess_PreTransformVertices | aiProcess_SortByPType;
+  // ValidateDataStructure runs before the other steps (Assimp's post-processing order) and
+  // refuses a scene whose faces index missing vertices, which the later steps would read out
+  // of bounds.
+  const unsigned flags = aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                         aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
+                         aiProcess_SortByPType;
   const aiScene* scene = importer.ReadFile(file.string(), flags);
   if (!scene)
     throw InputError(fmt::format("{}: cannot read mesh: {}", file.string(), importer.GetErrorString()));

@@ -433,7 +433,13 @@ class SceneReader {
              fmt::format("expected one of \"bilinear\", \"nearest\", got \"{}\"", o.shadow_filter));
     int parts = 0;
     if (r.parts(parts)) o.parts = parts;
-    r.positive_int("reference_samples", o.reference_samples);
+    // Rays per pixel and area light of the reference: bounded, or a typo is days of tracing
+    // (docs/scene-format.md). 65536 = 256 x 256 strata, 28x the suite's 2304.
+    {
+      std::int64_t v = 0;
+      if (r.integer("reference_samples", v, 1, 65536, "a positive integer <= 65536"))
+        o.reference_samples = static_cast<int>(v);
+    }
     if (r.positive_int("msaa", o.msaa) && o.msaa != 1 && o.msaa != 2 && o.msaa != 4 && o.msaa != 8)
       r.fail("msaa", fmt::format("expected 1, 2, 4 or 8 samples per pixel, got {}", o.msaa));
     // Every other key must belong to some technique: each reads (and checks) its own.

@@ -4,9 +4,11 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/format.h>
 
+#include "fss/error.h"
 #include "fss/features.h"
 #include "fss/fuzzy.h"
 #include "gl/gl_util.h"
@@ -32,6 +34,14 @@ class Fuzzy final : public Technique {
     const int dims = fis.dimensions();
     size_ = options_.table_size_set ? options_.table_size
                                     : FuzzyTechniqueOptions::default_table_size(dims);
+    // A bake evaluates size^dims points: bounded so that a large size on a 3-input system is
+    // an error now rather than hours of baking (4096^3 would be 68 G evaluations).
+    if (std::pow(static_cast<double>(size_), dims) > FuzzyTechniqueOptions::kMaxTableEntries)
+      throw InputError(fmt::format(
+          "[render] fis_table_size {}: a {}-input system bakes {}^{} entries, more than the "
+          "limit {} (at most {} per side for {} inputs)", size_, dims, size_, dims,
+          FuzzyTechniqueOptions::kMaxTableEntries,
+          static_cast<int>(std::floor(std::pow(double(FuzzyTechniqueOptions::kMaxTableEntries), 1.0 / dims) + 1e-9)), dims));
     glsl_ = features_glsl(fis.features());
     if (options_.aov_inputs) glsl_ += "#define FSS_FUZZY_AOV_INPUTS 1\n";
     for (std::size_t f : fis.features()) depth_bounds_ = depth_bounds_ || features()[f].depth_bounds;

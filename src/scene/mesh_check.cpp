@@ -1,0 +1,232 @@
+// Checks that an OFF or PLY file holds what its header promises before Assimp reads it.
+// Assimp's OFF reader skips faces whose indices are out of range and its PLY reader accepts
+// files cut short (a truncated binary PLY made it read past the end), so a broken mesh came
+// out as a different, silently wrong one. Only the counts and indices are checked here;
+// reading the geometry stays Assimp's.
+#include "scene/mesh_check.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdint>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "fss/error.h"
+
+namespace fss {
+namespace {
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+[[noreturn]] void bad(const std::filesystem::path& file, const std::string& what) {
+  throw InputError(fmt::format("{}: cannot read mesh: {}", file.string(), what));
+}
+
+// Reads the next whitespace-separated token that is not in a '#' comment (OFF allows them).
+bool next_token(std::istream& in, std::string& tok) {
+  while (in >> tok) {
+    if (tok[0] != '#') return true;
+    std::string rest;
+    std::getline(in, rest);
+  }
+  return false;
+}
+
+bool parse_count(const std::string& tok, std::uint64_t& value) {
+  if (tok.empty() || tok.size() > 12 || !std::all_of(tok.begin(), tok.end(), ::isdigit)) return false;
+  value = std::stoull(tok);
+  return true;
+}
+
+void check_off(const std::filesystem::path& file, std::istream& in) {
+  std::string tok;
+  if (!next_token(in, tok)) bad(file, "empty OFF file");
+  // "OFF", or the variants with per-vertex colours, normals, texture coordinates ("COFF",
+  // "NOFF", "STOFF", ...); the counts may follow on the same line.
+  const std::string head = lower(tok);
+  if (head.size() < 3 || head.substr(head.size() - 3) != "off") bad(file, "expected an OFF header");
+  // Plain OFF: three numbers a vertex, however they are laid out; the variants add values to
+  // each vertex line, which is then read line by line.
+  const bool plain = head == "off";
+  std::uint64_t nv = 0, nf = 0, ne = 0;
+  std::string a, b, c;
+  if (!next_token(in, a) || !next_token(in, b) || !next_token(in, c) || !parse_count(a, nv) ||
+      !parse_count(b, nf) || !parse_count(c, ne))
+    bad(file, "expected the OFF counts 'vertices faces edges' after the header");
+  std::string line;
+  std::getline(in, line);
+  std::uint64_t seen_v = 0;
+  if (plain) {
+    for (; seen_v < nv; ++seen_v) {
+      std::string x, y, z;
+      if (!next_token(in, x) || !next_token(in, y) || !next_token(in, z)) break;
+    }
+    std::getline(in, line);
+  }
+  while (seen_v < nv && std::getline(in, line)) {
+    std::istringstream ls(line);
+    double x, y, z;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t\r")] == '#')
+      continue;
+    if (!(ls >> x >> y >> z)) bad(file, fmt::format("vertex {} of {}: expected three numbers", seen_v, nv));
+    ++seen_v;
+  }
+  if (seen_v < nv) bad(file, fmt::format("the header declares {} vertices, the file holds {}", nv, seen_v));
+  std::uint64_t seen_f = 0;
+  while (seen_f < nf && std::getline(in, line)) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream ls(line);
+    std::uint64_t k = 0;
+    if (!(ls >> k) || k < 3)
+      bad(file, fmt::format("face {}: expected a vertex count of 3 or more", seen_f));
+    for (std::uint64_t j = 0; j < k; ++j) {
+      long long idx;
+      if (!(ls >> idx)) bad(file, fmt::format("face {}: expected {} vertex indices", seen_f, k));
+      if (idx < 0 || static_cast<std::uint64_t>(idx) >= nv)
+        bad(file, fmt::format("face {}: vertex index {} is out of range (the file has {} vertices)",
+                              seen_f, idx, nv));
+    }
+    ++seen_f;
+  }
+  if (seen_f < nf) bad(file, fmt::format("the header declares {} faces, the file holds {}", nf, seen_f));
+}
+
+struct PlyProperty {
+  std::string name;
+  bool list = false;
+  std::string count_type, type;  // list: count and item types; scalar: type
+};
+struct PlyElement {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<PlyProperty> props;
+};
+
+int ply_size(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+void check_ply(const std::filesystem::path& file, std::istream& in) {
+  std::string line;
+  if (!std::getline(in, line) || lower(line).rfind("ply", 0) != 0) bad(file, "expected a PLY header");
+  std::string format;
+  std::vector<PlyElement> elements;
+  bool ended = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (word == "format") {
+      ls >> format;
+    } else if (word == "element") {
+      PlyElement e;
+      std::string n;
+      ls >> e.name >> n;
+      if (!parse_count(n, e.count)) bad(file, fmt::format("element {}: expected a count, got '{}'", e.name, n));
+      elements.push_back(e);
+    } else if (word == "property") {
+      if (elements.empty()) bad(file, "a property before any element");
+      PlyProperty p;
+      std::string t;
+      ls >> t;
+      if (t == "list") {
+        p.list = true;
+        ls >> p.count_type >> p.type >> p.name;
+        if (!ply_size(p.count_type) || !ply_size(p.type))
+          bad(file, fmt::format("property {}: unknown list types '{} {}'", p.name, p.count_type, p.type));
+      } else {
+        p.type = t;
+        ls >> p.name;
+        if (!ply_size(p.type)) bad(file, fmt::format("property {}: unknown type '{}'", p.name, p.type));
+      }
+      elements.back().props.push_back(p);
+    } else if (word == "end_header") {
+      ended = true;
+      break;
+    }
+  }
+  if (!ended) bad(file, "the PLY header has no end_header");
+  std::uint64_t nv = 0;
+  for (const auto& e : elements)
+    if (e.name == "vertex") nv = e.count;
+  if (format == "ascii") {
+    for (const auto& e : elements) {
+      const bool face = e.name == "face";
+      for (std::uint64_t r = 0; r < e.count; ++r) {
+        if (!std::getline(in, line))
+          bad(file, fmt::format("the header declares {} {} elements, the file holds {}", e.count, e.name, r));
+        std::istringstream ls(line);
+        for (const auto& p : e.props) {
+          if (!p.list) {
+            double v;
+            if (!(ls >> v)) bad(file, fmt::format("{} {}: expected a value of {}", e.name, r, p.name));
+            continue;
+          }
+          long long k;
+          if (!(ls >> k) || k < 0) bad(file, fmt::format("{} {}: expected the length of {}", e.name, r, p.name));
+          if (face && k < 3) bad(file, fmt::format("face {}: expected 3 or more vertex indices, got {}", r, k));
+          for (long long j = 0; j < k; ++j) {
+            double idx;
+            if (!(ls >> idx)) bad(file, fmt::format("{} {}: expected {} items of {}", e.name, r, k, p.name));
+            if (face && (idx < 0 || idx >= static_cast<double>(nv)))
+              bad(file, fmt::format("face {}: vertex index {} is out of range (the file has {} vertices)",
+                                    r, static_cast<long long>(idx), nv));
+          }
+        }
+      }
+    }
+    return;
+  }
+  if (format != "binary_little_endian" && format != "binary_big_endian")
+    bad(file, fmt::format("unknown PLY format '{}'", format));
+  // Binary: the bytes must cover every element. Fixed-size elements are counted exactly; a
+  // list takes at least its length field, and a face list at least three indices.
+  const auto start = in.tellg();
+  in.seekg(0, std::ios::end);
+  const auto size = in.tellg();
+  if (start < 0 || size < start) bad(file, "cannot measure the file");
+  const std::uint64_t have = static_cast<std::uint64_t>(size - start);
+  std::uint64_t need = 0;
+  const std::uint64_t cap = std::numeric_limits<std::uint64_t>::max() / 4;
+  for (const auto& e : elements) {
+    std::uint64_t per = 0;
+    for (const auto& p : e.props)
+      per += p.list ? ply_size(p.count_type) + (e.name == "face" ? 3u * ply_size(p.type) : 0u)
+                    : static_cast<std::uint64_t>(ply_size(p.type));
+    if (per && e.count > cap / per) bad(file, fmt::format("element {}: count {} is too large", e.name, e.count));
+    need += per * e.count;
+    if (need > cap) bad(file, "the header declares more data than any file can hold");
+  }
+  if (have < need)
+    bad(file, fmt::format("the header declares at least {} bytes of data, the file holds {} (cut short?)",
+                          need, have));
+}
+
+}  // namespace
+
+void check_mesh_file(const std::filesystem::path& file) {
+  const std::string ext = lower(file.extension().string());
+  if (ext != ".off" && ext != ".ply") return;
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return;  // Assimp reports a missing file in its own words
+  if (ext == ".off")
+    check_off(file, in);
+  else
+    check_ply(file, in);
+}
+
+}  // namespace fss
