@@ -341,7 +341,7 @@ TEST(SceneParse, EveryClassOfBadInputThrowsInputErrorNamingFileLineAndKey) {
       {"fis_table_size 0", L + "[render]\nfis_table_size = 0\n", 3, "render.fis_table_size"},
       {"render.samples 0", L + "[render]\nsamples = 0\n", 3, "render.samples"},
       {"light samples -3", "[[light]]\n[[light]]\n[[light]]\nsamples = -3\n", 4,
-       "light[2].samples", "expected a positive integer, got -3"},
+       "light[2].samples", "expected a positive integer <= 4096, got -3"},
       {"light size", "[[light]]\nsize = [0.5, 0]\n", 2, "light[0].size[1]", "positive"},
       {"light radius", "[[light]]\nradius = 0\n", 2, "light[0].radius", "positive"},
       {"object radius", L + "[[object]]\nshape = \"sphere\"\nradius = -1\n", 4, "object[0].radius"},
@@ -376,6 +376,9 @@ TEST(SceneParse, EveryClassOfBadInputThrowsInputErrorNamingFileLineAndKey) {
        "\"blurry\""},
       {"reference rays past the limit", L + "[render]\nreference_samples = 2000000000\n", 3,
        "render.reference_samples", "<= 65536"},
+      {"map size past the limit", L + "[render]\nshadow_map_size = 1000000000\n", 3,
+       "render.shadow_map_size", "<= 16384"},
+      {"parts past the limit", "[[light]]\nparts = 2147483647\n", 2, "light[0].parts", "<= 4096"},
       {"unknown projection", L + "[camera]\nprojection = \"fisheye\"\n", 3, "camera.projection",
        "\"perspective\", \"orthographic\""},
       {"unknown light type", "[[light]]\ntype = \"spot\"\n", 2, "light[0].type", "\"spot\""},
@@ -437,7 +440,7 @@ TEST(SceneParse, ErrorMessageHasTheDocumentedForm) {
     FAIL() << "no InputError";
   } catch (const fss::InputError& e) {
     // Line and column of the offending value.
-    EXPECT_STREQ(e.what(), "scene.toml:4:15: light[2].samples: expected a positive integer, got -3");
+    EXPECT_STREQ(e.what(), "scene.toml:4:15: light[2].samples: expected a positive integer <= 4096, got -3");
   }
 }
 

@@ -15,6 +15,17 @@ struct Image {
   std::vector<std::uint8_t> pixels;
 };
 
+// The largest image fss decodes: 16384 pixels a side and 2^27 pixels in all (a 16K x 8K
+// panorama), checked from the header before any decoding, so that a header claiming
+// 120000 x 90000 pixels is an error, not a 32 GB allocation (docs/scene-format.md).
+inline constexpr int kMaxImageSide = 16384;
+inline constexpr long long kMaxImagePixels = 1LL << 27;
+// Throws InputError "NAME: image of W x H pixels exceeds ..." past those limits.
+void check_image_dimensions(const std::string& name, long long width, long long height);
+// The same check on a file's header when stb_image can read it (PNG, JPEG, HDR, ...); files
+// it cannot read are left to their reader.
+void check_image_file_dimensions(const std::filesystem::path& file);
+
 // A JPEG or PNG photograph as RGB8 (sRGB as stored). Throws InputError naming the file when it
 // cannot be read.
 Image read_rgb_image(const std::filesystem::path& file);

@@ -34,6 +34,8 @@ std::vector<LightPart> split_light(const Light& light, int n);
 
 // All parts of all lights, weights normalised so they add up to 1 (each light weighted by
 // its intensity). `parts_override` replaces every light's `parts` when positive.
+// The most parts one light may be split into (each is a shadow-map layer).
+inline constexpr int kMaxLightParts = 4096;
 std::vector<LightPart> split_lights(const std::vector<Light>& lights, int parts_override = 0);
 
 // The light's width w_light of Fernando's similar triangles (PCSS): the side of the square of

@@ -25,6 +25,7 @@
 #include "fss/context.h"
 #include "fss/error.h"
 #include "fss/outputs/outputs.h"
+#include "fss/image.h"
 #include "fss/io.h"
 #include "fss/renderer.h"
 
@@ -120,6 +121,7 @@ void write_pose_json(const std::filesystem::path& path, const std::string& input
 ArResult run_image(const ArJob& job) {
   const ArOptions& ar = job.scene.ar;
   const std::string name = ar.image.string();
+  check_image_file_dimensions(ar.image);  // before OpenCV allocates what the header claims
   cv::Mat bgr = cv::imread(name, cv::IMREAD_COLOR);
   if (bgr.empty())
     throw InputError(fmt::format("{}: cannot read image (missing, or not a JPEG/PNG/... photo)", name));

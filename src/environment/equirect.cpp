@@ -12,6 +12,7 @@
 #include "fss/ar/environment.h"
 #include "fss/color.h"
 #include "fss/error.h"
+#include "fss/image.h"
 #include "fss/renderer.h"
 
 namespace fss {
@@ -31,6 +32,7 @@ EnvironmentMap load_environment(const std::filesystem::path& file) {
     throw InputError(fmt::format("{}: environment map not found", file.string()));
   cv::Mat img;
   try {
+    check_image_file_dimensions(file);  // before OpenCV allocates what the header claims
     img = cv::imread(file.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   } catch (const cv::Exception& e) {
     throw InputError(fmt::format("{}: cannot read environment map ({})", file.string(), e.what()));

@@ -37,8 +37,21 @@ Image take_rgb(std::uint8_t* data, int w, int h) {
 }
 }  // namespace
 
+void check_image_dimensions(const std::string& name, long long width, long long height) {
+  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide ||
+      width * height > kMaxImagePixels)
+    throw InputError(fmt::format("{}: image of {} x {} pixels exceeds the limit of {} pixels a side "
+                                 "and {} in all", name, width, height, kMaxImageSide, kMaxImagePixels));
+}
+
+void check_image_file_dimensions(const std::filesystem::path& file) {
+  int w = 0, h = 0, c = 0;
+  if (stbi_info(file.string().c_str(), &w, &h, &c)) check_image_dimensions(file.string(), w, h);
+}
+
 Image read_rgb_image(const std::filesystem::path& file) {
   check_file(file, "image");
+  check_image_file_dimensions(file);
   int w = 0, h = 0, c = 0;
   std::uint8_t* data = stbi_load(file.string().c_str(), &w, &h, &c, 3);
   if (!data)
@@ -53,6 +66,9 @@ Image decode_rgb_image(const void* bytes, std::size_t size, const std::string& n
   const char* reason = size == 0 ? "no bytes" : nullptr;
   if (size > static_cast<std::size_t>(std::numeric_limits<int>::max())) reason = "too large";
   if (!reason) {
+    int iw = 0, ih = 0, ic = 0;
+    if (stbi_info_from_memory(static_cast<const stbi_uc*>(bytes), static_cast<int>(size), &iw, &ih, &ic))
+      check_image_dimensions(name, iw, ih);
     data = stbi_load_from_memory(static_cast<const stbi_uc*>(bytes), static_cast<int>(size), &w,
                                  &h, &c, 3);
     if (!data) reason = stbi_failure_reason() ? stbi_failure_reason() : "unknown format";
@@ -68,6 +84,7 @@ GreyImage read_grey_image(const std::filesystem::path& file) {
   int w = 0, h = 0, c = 0;
   if (!stbi_info(name.c_str(), &w, &h, &c))
     throw InputError(fmt::format("{}: cannot read depth image (expected an 8- or 16-bit PNG)", name));
+  check_image_dimensions(name, w, h);
   const bool sixteen = stbi_is_16_bit(name.c_str()) != 0;
   if (c != 1)
     throw InputError(fmt::format(

@@ -4,6 +4,10 @@
 
 #include "fss/lights.h"
 
+#include <fmt/format.h>
+
+#include "fss/error.h"
+
 namespace fss {
 
 void light_axes(const glm::vec3& normal, glm::vec3& u, glm::vec3& v) {
@@ -174,6 +178,10 @@ std::vector<LightPart> split_lights(const std::vector<Light>& lights, int parts_
   for (auto& l : lights) total += l.intensity;
   for (std::size_t i = 0; i < lights.size(); ++i) {
     int n = parts_override > 0 ? parts_override : lights[i].parts;
+    // The scene key is bounded when read; a count from a flag or the API is checked here, as
+    // the grid shape's cols * rows would overflow for counts near 2^31.
+    if (n > kMaxLightParts)
+      throw InputError(fmt::format("light parts {}: expected at most {} per light", n, kMaxLightParts));
     auto parts = split_light(lights[i], n);
     for (auto& p : parts) {
       p.weight *= total > 0.0f ? lights[i].intensity / total : 1.0f / lights.size();

@@ -166,7 +166,13 @@ class TableReader {
   bool parts(int& out) const {
     if (has("parts") && has("samples"))
       fail("samples", "expected `parts` or its alias `samples`, not both");
-    return positive_int(has("samples") ? "samples" : "parts", out);
+    // At most 4096: each part is a shadow-map layer, and the part grid's cols * rows must not
+    // overflow (UBSan found it wrapping for counts near 2^31).
+    std::int64_t v = 0;
+    if (!integer(has("samples") ? "samples" : "parts", v, 1, 4096, "a positive integer <= 4096"))
+      return false;
+    out = static_cast<int>(v);
+    return true;
   }
 
   bool boolean(std::string_view key, bool& out) const {
@@ -423,7 +429,13 @@ class SceneReader {
                                       names, o.technique));
     }
     r.number("ambient", o.ambient, kUnit);
-    r.positive_int("shadow_map_size", o.shadow_map_size);
+    // Bounded as written: 16384 is the widest texture GL 4.5 implementations offer; the
+    // renderer may still shrink a size the GL or the memory cap cannot hold, with a warning.
+    {
+      std::int64_t v = 0;
+      if (r.integer("shadow_map_size", v, 1, 16384, "a positive integer <= 16384"))
+        o.shadow_map_size = static_cast<int>(v);
+    }
     r.number("bias_slope", o.bias_slope);
     r.number("bias_constant", o.bias_constant);
     r.number("normal_offset", o.normal_offset, kNonNegative);
