@@ -177,6 +177,28 @@ TEST_F(Cli, FailedRunNeverClobbersAnExistingOutput) {
   EXPECT_EQ(files, 0);
 }
 
+// An output that is an input (the scene's photo) or another output would be lost: refused
+// before any work, however the path is spelled, and the photo is left as it was.
+TEST_F(Cli, OutputThatIsAnInputOrAnotherOutputIsRefused) {
+  std::filesystem::copy_file(std::filesystem::path(FSS_SOURCE_DIR) / "docs/img/demo.png", path("photo.png"));
+  const std::string photo = test::slurp(path("photo.png"));
+  std::ofstream(path("bg.toml")) << "[render]\nwidth = 16\nheight = 12\n[background]\nimage = \"photo.png\"\n"
+                                    "[[light]]\ntype = \"point\"\ncenter = [0, 3, 0]\n";
+  const std::string dotted = dir_.path().string() + "/./photo.png";
+  for (const std::string& args : {"render " + path("bg.toml") + " -o " + dotted,
+                                  "render " + path("bg.toml") + " -o " + path("x.png") + " --aov shadow=" + path("photo.png")}) {
+    Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("is the background image this command reads"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(test::slurp(path("photo.png")), photo);
+  Result twice = run("render " + path("bg.toml") + " -o " + path("y.png") + " --aov region=" + path("y.png"));
+  EXPECT_EQ(twice.code, 2) << twice.output;
+  EXPECT_NE(twice.output.find("--aov region " + path("y.png") + ": is also -o"), std::string::npos) << twice.output;
+  EXPECT_FALSE(std::filesystem::exists(path("x.png")));
+  EXPECT_FALSE(std::filesystem::exists(path("y.png")));
+}
+
 // The extension decides the format: .exr is float, read back by OpenCV with the values the
 // PNGs of the same render quantise.
 TEST_F(Cli, ExrOutputsAreFloatAndAgreeWithThePngs) {

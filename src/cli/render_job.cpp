@@ -28,6 +28,28 @@ void check_output_path(const std::string& path, const std::string& what) {
     throw InputError(fmt::format("{} {}: folder {} does not exist", what, path, dir.string()));
 }
 
+void check_outputs_apart(const std::vector<std::pair<std::string, std::filesystem::path>>& outputs,
+                         const std::vector<std::pair<std::string, std::filesystem::path>>& inputs) {
+  namespace fs = std::filesystem;
+  // weakly_canonical resolves "..", "." and symlinks of the parts that exist, so two spellings
+  // of one file compare equal whether or not the output exists yet.
+  auto same = [](const fs::path& a, const fs::path& b) {
+    std::error_code ea, eb;
+    const fs::path ca = fs::weakly_canonical(fs::absolute(a), ea), cb = fs::weakly_canonical(fs::absolute(b), eb);
+    return !ea && !eb && ca == cb;
+  };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    for (const auto& [what, in] : inputs)
+      if (!in.empty() && same(outputs[i].second, in))
+        throw InputError(fmt::format("{} {}: is the {} this command reads; expected another file, "
+                                     "nothing written", outputs[i].first, outputs[i].second.string(), what));
+    for (std::size_t j = 0; j < i; ++j)
+      if (same(outputs[i].second, outputs[j].second))
+        throw InputError(fmt::format("{} {}: is also {}; expected a file of its own, nothing written",
+                                     outputs[i].first, outputs[i].second.string(), outputs[j].first));
+  }
+}
+
 void run_render_job(const RenderJob& job) {
   // Every argument is checked before the (slow) GL work, so bad input never costs a render.
   check_output_path(job.output, "-o");
@@ -62,6 +84,21 @@ void run_render_job(const RenderJob& job) {
     const bool named = !f.has_parent_path() && !f.has_extension();
     scene.render.technique_options.set("fis", named ? job.fis : std::filesystem::absolute(f).string(), "--fis");
     check_technique_parameters(scene.render.technique_options);
+  }
+
+  // An output that is an input or another output would be lost: refused before any work.
+  {
+    std::vector<std::pair<std::string, std::filesystem::path>> outputs{{"-o", job.output}};
+    for (const auto& [name, file] : job.aovs) outputs.emplace_back("--aov " + name, file);
+    std::vector<std::pair<std::string, std::filesystem::path>> inputs{
+        {"scene file", scene.file}, {"background image", scene.background.image},
+        {"environment image", scene.environment.image}, {"depth image", scene.receiver.depth}};
+    for (const auto& o : scene.objects) inputs.emplace_back("mesh", o.mesh);
+    if (scene.render.technique_options.has("fis")) {
+      const std::filesystem::path f(scene.render.technique_options.string("fis"));
+      if (f.has_parent_path() || f.has_extension()) inputs.emplace_back("fuzzy system", f);
+    }
+    check_outputs_apart(outputs, inputs);
   }
 
   if (scene.render.technique == "reference") {

@@ -23,6 +23,11 @@ struct RenderJob {
 
 void run_render_job(const RenderJob& job);
 
+// Throws InputError naming both when an output is one of the inputs (what each is, a path) or
+// when two outputs are the same file, however spelled.
+void check_outputs_apart(const std::vector<std::pair<std::string, std::filesystem::path>>& outputs,
+                         const std::vector<std::pair<std::string, std::filesystem::path>>& inputs);
+
 // Throws InputError when `path` cannot be an output file (missing folder, is a folder).
 void check_output_path(const std::string& path, const std::string& what);
 
