@@ -218,6 +218,30 @@ TEST(ArIntrinsics, GarbageFilesAreInputErrors) {
     EXPECT_NE(std::string(e.what()).find("camera_matrix"), std::string::npos) << e.what();
   }
   EXPECT_THROW(fss::load_intrinsics(dir.path() / "missing.yml"), fss::InputError);
+  // Numbers that parse but make no camera: an infinite focal length (it passed "> 0" and
+  // rendered nothing), a non-finite principal point, a non-integral or huge image size.
+  auto matrix = [](const std::string& fx, const std::string& cx) {
+    return "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [" + fx +
+           ", 0, " + cx + ", 0, 500, 240, 0, 0, 1]\n";
+  };
+  const struct {
+    const char* name;
+    std::string text, expect;
+  } bad[] = {
+      {"inf.yml", matrix(".Inf", "320"), "expected finite positive focal lengths"},
+      {"nancx.yml", matrix("500", ".NaN"), "expected a finite principal point"},
+      {"width.yml", matrix("500", "320") + "image_width: 1e9\n", "image_width: expected a whole number of pixels"},
+  };
+  for (const auto& b : bad) {
+    const fs::path f = dir.path() / b.name;
+    write(f, b.text);
+    try {
+      fss::load_intrinsics(f);
+      ADD_FAILURE() << b.name << " accepted";
+    } catch (const fss::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(b.expect), std::string::npos) << b.name << ": " << e.what();
+    }
+  }
 }
 
 TEST(ArSmoothing, StillInputStaysStillAndNoiseIsReduced) {

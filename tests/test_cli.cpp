@@ -152,6 +152,8 @@ TEST_F(Cli, BadInputIsExitTwoWithOneMessageAndNothingWritten) {
       {"fis fit " + scene_.string() + " --start " + path("three.fll") + " -o " + out,
        "fis fit fits systems of two inputs"},
       {"nosuchcommand", "subcommand"},
+      {"ar synth-video -o " + path("never.mp4") + " --fps inf", "--fps inf: expected a rate in (0, 1000]"},
+      {"ar synth-video -o " + path("never.mp4") + " --frames 0", "--frames 0: expected 1 to 100000"},
   };
   for (const auto& c : cases) {
     Result r = run(c.args);

@@ -8,6 +8,7 @@
 
 #include "fss/ar/ar.h"
 #include "fss/error.h"
+#include "fss/image.h"
 
 namespace fss {
 
@@ -41,9 +42,13 @@ Intrinsics load_intrinsics(const std::filesystem::path& file) {
   k.fy = K.at<double>(1, 1);
   k.cx = K.at<double>(0, 2);
   k.cy = K.at<double>(1, 2);
-  if (!(k.fx > 0) || !(k.fy > 0) || !std::isfinite(k.cx) || !std::isfinite(k.cy))
-    throw InputError(fmt::format("{}: camera_matrix: expected positive focal lengths, got fx {} fy {}",
+  // Finite as well as positive: an infinite focal length passed "> 0" and rendered nothing.
+  if (!(k.fx > 0) || !(k.fy > 0) || !std::isfinite(k.fx) || !std::isfinite(k.fy))
+    throw InputError(fmt::format("{}: camera_matrix: expected finite positive focal lengths, got fx {} fy {}",
                                  name, k.fx, k.fy));
+  if (!std::isfinite(k.cx) || !std::isfinite(k.cy))
+    throw InputError(fmt::format("{}: camera_matrix: expected a finite principal point, got cx {} cy {}",
+                                 name, k.cx, k.cy));
   if (!D.empty()) {
     D.convertTo(D, CV_64F);
     D = D.reshape(1, 1);
@@ -58,8 +63,14 @@ Intrinsics load_intrinsics(const std::filesystem::path& file) {
       k.distortion.push_back(v);
     }
   }
-  if (!fs["image_width"].empty()) k.width = static_cast<int>(fs["image_width"]);
-  if (!fs["image_height"].empty()) k.height = static_cast<int>(fs["image_height"]);
+  for (auto [key, out] : {std::pair<const char*, int*>{"image_width", &k.width}, {"image_height", &k.height}}) {
+    if (fs[key].empty()) continue;
+    const double v = static_cast<double>(fs[key]);
+    if (!(v >= 1.0 && v <= kMaxImageSide) || v != std::floor(v))
+      throw InputError(fmt::format("{}: {}: expected a whole number of pixels in [1, {}], got {}", name,
+                                   key, kMaxImageSide, v));
+    *out = static_cast<int>(v);
+  }
   k.source = name;
   return k;
 }

@@ -152,6 +152,13 @@ void add_ar_command(CLI::App& app) {
   synth->add_option("--hide-to", std::get<3>(*s).hide_to, "frame after the last covered one");
   synth->callback([s] {
     auto& [out, calib, truth, opt] = *s;
+    // Bounded before anything is written: an infinite rate made the writer spin.
+    if (opt.frames < 1 || opt.frames > 100000)
+      throw InputError(fmt::format("--frames {}: expected 1 to 100000", opt.frames));
+    if (!(opt.fps > 0.0 && opt.fps <= 1000.0))
+      throw InputError(fmt::format("--fps {}: expected a rate in (0, 1000] frames per second", opt.fps));
+    if (opt.still_frames < 0)
+      throw InputError(fmt::format("--still {}: expected 0 or more frames", opt.still_frames));
     if (std::filesystem::path(out).extension() != ".mp4")
       throw InputError(fmt::format("-o {}: expected a .mp4 name", out));
     check_output_path(out, "-o");
