@@ -25,6 +25,7 @@
 #include "fss/ar/ar.h"
 #include "fss/ar/synthetic.h"
 #include "fss/error.h"
+#include "fss/image.h"
 #include "fss/renderer.h"
 #include "fss/scene.h"
 
@@ -402,6 +403,14 @@ TEST_F(ArCli, MissingImage) { expect_input_error("--image " + q(dir_.path() / "n
 TEST_F(ArCli, CorruptImage) {
   write(dir_.path() / "bad.jpg", "\xff\xd8\xff garbage, not a JPEG");
   expect_input_error("--image " + q(dir_.path() / "bad.jpg"), "bad.jpg: cannot read image");
+}
+
+// A 1x1 photo made OpenCV's detector assert (exit 1); a photo too small to hold a board is bad
+// input, named with its size.
+TEST_F(ArCli, TinyPhoto) {
+  const std::uint8_t pixel[3] = {128, 128, 128};
+  fss::write_png(dir_.path() / "tiny.png", 1, 1, 3, pixel);
+  expect_input_error("--image " + q(dir_.path() / "tiny.png"), "tiny.png: 1x1 pixels; expected at least 32x32");
 }
 
 TEST_F(ArCli, NoTargetInPhoto) {

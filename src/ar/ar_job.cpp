@@ -118,6 +118,16 @@ void write_pose_json(const std::filesystem::path& path, const std::string& input
   write_file_atomic(path, s);
 }
 
+// Tracking needs a photo of some size (OpenCV's detectors assert on a 1x1 image), and the
+// renderer one within the image limits (fss/image.h).
+constexpr int kMinArSide = 32;
+void check_ar_frame_size(const std::string& name, int w, int h) {
+  if (w < kMinArSide || h < kMinArSide)
+    throw InputError(fmt::format("{}: {}x{} pixels; expected at least {}x{} to track a board in", name, w,
+                                 h, kMinArSide, kMinArSide));
+  check_image_dimensions(name, w, h);
+}
+
 ArResult run_image(const ArJob& job) {
   const ArOptions& ar = job.scene.ar;
   const std::string name = ar.image.string();
@@ -125,6 +135,7 @@ ArResult run_image(const ArJob& job) {
   cv::Mat bgr = cv::imread(name, cv::IMREAD_COLOR);
   if (bgr.empty())
     throw InputError(fmt::format("{}: cannot read image (missing, or not a JPEG/PNG/... photo)", name));
+  check_ar_frame_size(name, bgr.cols, bgr.rows);
   const Intrinsics k = intrinsics_for(ar, bgr.cols, bgr.rows);
   Tracker tracker(ar.target, k);
   PoseMeasurement m = tracker.track(bgr.ptr<std::uint8_t>(), bgr.cols, bgr.rows, 3);
@@ -163,6 +174,7 @@ ArResult run_video(const ArJob& job) {
   if (!cap.isOpened() || !cap.read(bgr) || bgr.empty())
     throw InputError(fmt::format("{}: cannot decode video (not a video FFmpeg can read)", name));
   const int W = bgr.cols, H = bgr.rows;
+  check_ar_frame_size(name, W, H);
   double fps = cap.get(cv::CAP_PROP_FPS);
   if (!(fps > 0 && fps < 1000)) fps = 30.0;
   const int total = std::max(0, static_cast<int>(cap.get(cv::CAP_PROP_FRAME_COUNT)));
