@@ -201,6 +201,19 @@ TEST_F(Cli, OutputThatIsAnInputOrAnotherOutputIsRefused) {
   EXPECT_FALSE(std::filesystem::exists(path("y.png")));
 }
 
+// eval, fis fit and bench check their input before they create their folders.
+TEST_F(Cli, BadInputCreatesNoFolder) {
+  const std::string dir = path("created");
+  for (const std::string& args : {"eval " + scene_.string() + " --techniques nosuch -o " + dir,
+                                  "eval " + path("missing.toml") + " -o " + dir,
+                                  "fis fit " + path("missing.toml") + " -o " + path("f.fll") + " --cache " + dir,
+                                  "bench --techniques sampled:zero -o " + dir}) {
+    Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir)) << args;
+  }
+}
+
 // The extension decides the format: .exr is float, read back by OpenCV with the values the
 // PNGs of the same render quantise.
 TEST_F(Cli, ExrOutputsAreFloatAndAgreeWithThePngs) {

@@ -72,7 +72,7 @@ void add_bench_command(CLI::App& app) {
                                    o.models_dir.string()));
     if (fs::exists(o.out_dir) && !fs::is_directory(o.out_dir))
       throw InputError(fmt::format("-o {}: exists and is not a folder", o.out_dir.string()));
-    fs::create_directories(o.out_dir);
+    // The folder is created by run_bench once every option is checked (with the models in it).
 
     HeadlessContext context;
     spdlog::info("GL: {}", context.description());

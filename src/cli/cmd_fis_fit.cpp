@@ -64,6 +64,9 @@ void add_fis_fit_command(CLI::App& fis) {
     FuzzySystem paper = load_start();
     job->start_spec = job->start.empty() ? "paper" : named ? job->start : fs::absolute(start_path).string();
     require_fit_features(system);  // before any rendering
+    // Every scene is read once before anything is created or rendered.
+    for (auto& f : job->train) load_scene(f);
+    for (auto& f : job->held_out) load_scene(f);
     fs::create_directories(job->cache);
     HeadlessContext context;
     std::vector<FitScene> train, test;

@@ -300,14 +300,16 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
   if (opt.scenes.empty()) throw InputError("eval: expected at least one scene");
   if (opt.techniques.empty()) throw InputError("eval: expected at least one technique");
   if (opt.frames < 1) throw InputError(fmt::format("--frames {}: expected a positive number", opt.frames));
-  if (!fs::is_directory(opt.out)) fs::create_directories(opt.out);
-  const fs::path cache = opt.out / "cache";
-  fs::create_directories(cache);
-  // Everything is checked before any (slow) work.
+  // Everything is checked before any (slow) work, and before anything is created.
   std::vector<TechniqueSpec> specs;
   for (auto& t : opt.techniques) specs.push_back(parse_technique_spec(t));
   std::vector<Scene> scenes;
   for (auto& s : opt.scenes) scenes.push_back(load_scene(s));
+  if (fs::exists(opt.out) && !fs::is_directory(opt.out))
+    throw InputError(fmt::format("-o {}: exists and is not a folder", opt.out.string()));
+  if (!fs::is_directory(opt.out)) fs::create_directories(opt.out);
+  const fs::path cache = opt.out / "cache";
+  fs::create_directories(cache);
 
   std::vector<EvalRow> rows;
   std::map<std::string, ReferenceInfo> refs;
