@@ -96,17 +96,22 @@ const std::vector<Feature>& features() {
       } else if (inside && bounds.y < ref - slack) {
         v = 0.0;
       } else {
-      float zavg = 0.0;
-      bool found = false;
-      for (int k = 0; k < kTaps; ++k) { vec2 o = rot * fss_poisson[k] * search / size; found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zavg) || found; }
-      if (found) {
-        float wp = persp ? (zr - zavg) / zavg * s : (zr - zavg) * s;
-        float radius = persp ? 0.5 * wp / (part.params.z * zr) : 0.5 * wp / part.params.z;
-        radius = clamp(radius, 0.0, cap);
-        float lit = 0.0, zb = 0.0, wb = 0.0;
-        for (int k = 0; k < kTaps; ++k) { vec2 o = rot * fss_poisson[k] * radius / size; lit += fss_compare(i, uv + o, ref + dot(dzduv, o), zb, wb); }
-        v = lit / float(kTaps);
-      }
+        float zb = 0.0;  // the blocker nearest the receiver (largest linear depth)
+        bool found = false;
+        for (int k = 0; k < kTaps; ++k) {
+          vec2 o = rot * fss_poisson[k] * search / size;
+          found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
+        }
+        if (found) {
+          float wp = persp ? (zr - zb) / zb * s : (zr - zb) * s;
+          float radius = clamp(persp ? 0.5 * wp / (part.params.z * zr) : 0.5 * wp / part.params.z, 0.0, cap);
+          float lit = 0.0;
+          for (int k = 0; k < kTaps; ++k) {
+            vec2 o = rot * fss_poisson[k] * radius / size;
+            lit += fss_compare_lit(i, uv + o, ref + dot(dzduv, o));
+          }
+          v = lit / float(kTaps);
+        }
       }
     }
     seen += w * v;

@@ -15,17 +15,31 @@ float fss_linear_depth(int i, float d) {
 
 uniform vec2 fss_poisson[64];  // best-candidate points in the unit disk (poisson.cpp, bind_poisson)
 
-// One bilinear 2x2 comparison at uv (1 = lit; outside the map = lit, the frustum holds every
-// caster), with the bilinear weight `wb` of the blocking texels and their weighted linear
-// depth sum `zb`.
+// Bilinear weights of the 2x2 texels textureGather returns at uv, in its order: (i0,j1),
+// (i1,j1), (i1,j0), (i0,j0).
+vec4 fss_bilinear_weights(vec2 uv) {
+  vec2 f = fract(uv * vec2(textureSize(fss_shadow_maps, 0).xy) - 0.5);
+  return vec4((1.0 - f.x) * f.y, f.x * f.y, f.x * (1.0 - f.y), (1.0 - f.x) * (1.0 - f.y));
+}
+
+// One bilinear 2x2 comparison at uv: the lit fraction (outside the map = lit, the frustum
+// holds every caster). For filters that need nothing else (smooth_visibility's PCF taps).
+float fss_compare_lit(int i, vec2 uv, float ref) {
+  if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return 1.0;
+  vec4 lit = vec4(greaterThanEqual(textureGather(fss_shadow_maps, vec3(uv, float(i)), 0), vec4(ref)));
+  if (all(equal(lit, vec4(1.0)))) return 1.0;
+  if (all(equal(lit, vec4(0.0)))) return 0.0;
+  return dot(fss_bilinear_weights(uv), lit);
+}
+
+// The same comparison, with the bilinear weight `wb` of the blocking texels and their
+// weighted linear depth sum `zb` (PCSS's blocker estimate).
 float fss_compare(int i, vec2 uv, float ref, inout float zb, inout float wb) {
   if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return 1.0;
-  vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
-  vec2 f = fract(uv * size - 0.5);
   vec4 d = textureGather(fss_shadow_maps, vec3(uv, float(i)), 0);
   vec4 lit = vec4(greaterThanEqual(d, vec4(ref)));
   if (all(equal(lit, vec4(1.0)))) return 1.0;
-  vec4 w = vec4((1.0 - f.x) * f.y, f.x * f.y, f.x * (1.0 - f.y), (1.0 - f.x) * (1.0 - f.y));
+  vec4 w = fss_bilinear_weights(uv);
   vec4 bw = w * (1.0 - lit);
   zb += dot(bw, vec4(fss_linear_depth(i, d.x), fss_linear_depth(i, d.y),
                      fss_linear_depth(i, d.z), fss_linear_depth(i, d.w)));
@@ -105,15 +119,13 @@ float fss_part_visibility(int i, vec3 P, vec3 N, out float blocker_depth, out fl
   // Outside the part's frustum there is no caster between the point and the part: the
   // frustum was fitted around every caster. Behind the light: lit as well.
   if (!seen || any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return 1.0;
-  vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
-  vec2 t = uv * size - 0.5;
-  vec2 f = fract(t);
-  // Gather returns texels (i0,j1), (i1,j1), (i1,j0), (i0,j0) of the 2x2 footprint.
   vec4 d = textureGather(fss_shadow_maps, vec3(uv, float(i)), 0);
+  // The nearest texel is the one of largest bilinear weight.
+  vec2 f = fract(uv * vec2(textureSize(fss_shadow_maps, 0).xy) - 0.5);
   vec4 w = fss_filter_nearest
       ? vec4(f.x < 0.5 && f.y >= 0.5, f.x >= 0.5 && f.y >= 0.5, f.x >= 0.5 && f.y < 0.5,
              f.x < 0.5 && f.y < 0.5)
-      : vec4((1.0 - f.x) * f.y, f.x * f.y, f.x * (1.0 - f.y), (1.0 - f.x) * (1.0 - f.y));
+      : fss_bilinear_weights(uv);
   vec4 lit = vec4(greaterThanEqual(d, vec4(ref)));
   float vis = dot(w, lit);
   float wb = dot(w, 1.0 - lit);
