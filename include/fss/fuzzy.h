@@ -19,6 +19,13 @@ namespace fss {
 //   fis_table_size = 129   side of the baked lookup table along every axis, texels (129 puts
 //                          the paper terms' breakpoints on texel centres); absent = 129 for a
 //                          two-input system, 33 for a three-input one (33^3 texels)
+// A fis value with no folder and no extension names a shipped system (FuzzySystem::shipped);
+// anything else is a file.
+bool is_shipped_system_name(const std::string& value);
+// The fis key's value for a system named on a command line (--fis, --start, eval and bench
+// specs): a shipped name as it is, a file made absolute against the working directory.
+std::string fis_value_from_command_line(const std::string& name_or_file);
+
 struct FuzzyTechniqueOptions {
   // A shipped system by name (fss::FuzzySystem::shipped: "paper", "paper-minmax", ...), or a
   // file; both empty = default_system(the scene's parts per light). A value with no folder and

@@ -20,6 +20,7 @@
 #include "fss/tools/stats.h"
 #include "fss/context.h"
 #include "fss/error.h"
+#include "fss/fuzzy.h"
 #include "fss/outputs/outputs.h"
 #include "fss/renderer.h"
 #include "fss/scene.h"
@@ -53,11 +54,7 @@ Scene bench_scene(const BenchOptions& o, const std::filesystem::path& mesh,
   s.render.width = o.width;
   s.render.height = o.height;
   s.render.technique = spec.name;
-  if (!spec.fis.empty()) {
-    const std::filesystem::path f(spec.fis);
-    s.render.technique_options.set(
-        "fis", f.has_parent_path() || f.has_extension() ? std::filesystem::absolute(f).string() : spec.fis);
-  }
+  if (!spec.fis.empty()) s.render.technique_options.set("fis", fis_value_from_command_line(spec.fis));
   s.render.ambient = 0.3f;
   s.render.shadow_map_size = o.shadow_map_size;
   s.camera.position = {0.0f, 1.3f, 2.6f};

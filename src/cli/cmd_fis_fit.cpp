@@ -11,6 +11,7 @@
 #include "fss/tools/fit.h"
 #include "fss/context.h"
 #include "fss/error.h"
+#include "fss/fuzzy.h"
 #include "fss/tools/eval.h"
 #include "fss/io.h"
 
@@ -52,17 +53,15 @@ void add_fis_fit_command(CLI::App& fis) {
     check_output_path(job->output, "-o");
     if (job->parts <= 0 || job->max_evals <= 0)
       throw InputError("--parts and --max-evals: expected positive numbers");
-    // A value with no folder and no extension is a shipped name, as for the fis key.
-    const fs::path start_path(job->start);
-    const bool named = !job->start.empty() && !start_path.has_parent_path() && !start_path.has_extension();
+    // A shipped name or a file, as for the fis key.
     auto load_start = [&] {
-      return job->start.empty() ? FuzzySystem::paper()
-             : named           ? FuzzySystem::shipped(job->start)
-                               : FuzzySystem::load(job->start);
+      return job->start.empty()                  ? FuzzySystem::paper()
+             : is_shipped_system_name(job->start) ? FuzzySystem::shipped(job->start)
+                                                  : FuzzySystem::load(job->start);
     };
     FuzzySystem system = load_start();
     FuzzySystem paper = load_start();
-    job->start_spec = job->start.empty() ? "paper" : named ? job->start : fs::absolute(start_path).string();
+    job->start_spec = job->start.empty() ? "paper" : fis_value_from_command_line(job->start);
     require_fit_features(system);  // before any rendering
     // Every scene is read once before anything is created or rendered.
     for (auto& f : job->train) load_scene(f);

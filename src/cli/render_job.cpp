@@ -11,6 +11,7 @@
 #include "fss/ar/environment.h"
 #include "fss/context.h"
 #include "fss/error.h"
+#include "fss/fuzzy.h"
 #include "fss/outputs/outputs.h"
 #include "fss/tools/reference.h"
 #include "fss/renderer.h"
@@ -78,11 +79,8 @@ void run_render_job(const RenderJob& job) {
   if (!job.technique.empty()) scene.render.technique = job.technique;
   if (job.parts > 0) scene.render.parts = job.parts;
   if (!job.fis.empty()) {
-    // As the fis key: a value with no folder and no extension is a shipped name; a file is
-    // relative to the working directory here (not to the scene). Checked as the key is.
-    const std::filesystem::path f(job.fis);
-    const bool named = !f.has_parent_path() && !f.has_extension();
-    scene.render.technique_options.set("fis", named ? job.fis : std::filesystem::absolute(f).string(), "--fis");
+    // A file is relative to the working directory here (not to the scene). Checked as the key is.
+    scene.render.technique_options.set("fis", fis_value_from_command_line(job.fis), "--fis");
     check_technique_parameters(scene.render.technique_options);
   }
 
@@ -94,10 +92,8 @@ void run_render_job(const RenderJob& job) {
         {"scene file", scene.file}, {"background image", scene.background.image},
         {"environment image", scene.environment.image}, {"depth image", scene.receiver.depth}};
     for (const auto& o : scene.objects) inputs.emplace_back("mesh", o.mesh);
-    if (scene.render.technique_options.has("fis")) {
-      const std::filesystem::path f(scene.render.technique_options.string("fis"));
-      if (f.has_parent_path() || f.has_extension()) inputs.emplace_back("fuzzy system", f);
-    }
+    // The file as the technique resolves it (relative to the scene), empty for a shipped name.
+    inputs.emplace_back("fuzzy system", FuzzyTechniqueOptions::read(scene.render.technique_options).fis);
     check_outputs_apart(outputs, inputs);
   }
 

@@ -18,6 +18,7 @@
 
 #include "fss/context.h"
 #include "fss/error.h"
+#include "fss/fuzzy.h"
 #include "fss/outputs/outputs.h"
 #include "fss/io.h"
 #include "fss/tools/reference.h"
@@ -341,11 +342,7 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
       s.render.technique = spec.name;
       if (spec.parts > 0) s.render.parts = spec.parts;
       // A shipped system's name ("fuzzy:16@paper-minmax") as it is; a file relative to here.
-      if (!spec.fis.empty()) {
-        const fs::path f(spec.fis);
-        s.render.technique_options.set(
-            "fis", f.has_parent_path() || f.has_extension() ? fs::absolute(f).string() : spec.fis);
-      }
+      if (!spec.fis.empty()) s.render.technique_options.set("fis", fis_value_from_command_line(spec.fis));
       Renderer renderer(std::move(p));
       Frame frame;
       for (int i = 0; i < opt.warmup; ++i) {

@@ -44,9 +44,10 @@ class Fuzzy final : public Technique {
           static_cast<int>(std::floor(std::pow(double(FuzzyTechniqueOptions::kMaxTableEntries), 1.0 / dims) + 1e-9)), dims));
     glsl_ = features_glsl(fis.features());
     if (options_.aov_inputs) glsl_ += "#define FSS_FUZZY_AOV_INPUTS 1\n";
-    for (std::size_t f : fis.features()) depth_bounds_ = depth_bounds_ || features()[f].depth_bounds;
-    depth_bounds_ = depth_bounds_ && options_.use_depth_bounds(scene.render.width, scene.render.height,
-                                                               scene.render.shadow_map_size);
+    bool reads_bounds = false;
+    for (std::size_t f : fis.features()) reads_bounds = reads_bounds || features()[f].depth_bounds;
+    depth_bounds_ = reads_bounds && options_.use_depth_bounds(scene.render.width, scene.render.height,
+                                                              scene.render.shadow_map_size);
     std::vector<float> table = fis.bake(size_);
     GLuint t;
     const GLenum target = dims == 3 ? GL_TEXTURE_3D : GL_TEXTURE_2D;
@@ -112,11 +113,20 @@ int FuzzyTechniqueOptions::default_table_size(int dimensions) {
   return dimensions >= 3 ? 33 : 129;
 }
 
+bool is_shipped_system_name(const std::string& value) {
+  const std::filesystem::path p(value);
+  return !value.empty() && !p.has_parent_path() && !p.has_extension();
+}
+
+std::string fis_value_from_command_line(const std::string& name_or_file) {
+  return is_shipped_system_name(name_or_file) ? name_or_file
+                                              : std::filesystem::absolute(name_or_file).string();
+}
+
 FuzzyTechniqueOptions FuzzyTechniqueOptions::read(const Parameters& p) {
   FuzzyTechniqueOptions o;
   const std::string value = p.has("fis") ? p.string("fis") : std::string();
-  const std::filesystem::path as_path(value);
-  if (!value.empty() && !as_path.has_parent_path() && !as_path.has_extension()) {
+  if (is_shipped_system_name(value)) {
     const auto names = FuzzySystem::shipped_names();
     if (std::find(names.begin(), names.end(), value) == names.end())
       p.fail("fis", fmt::format("expected a shipped system ({}) or a file name (.fll, .fis, "
