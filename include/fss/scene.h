@@ -17,6 +17,11 @@
 namespace fss {
 
 // [render]
+// Bounds on [render] values that size work (docs/scene-format.md): the widest texture GL 4.5
+// implementations offer, and 256 x 256 strata of reference rays (28x the suite's 2304).
+inline constexpr int kMaxShadowMapSize = 16384;
+inline constexpr int kMaxReferenceSamples = 65536;
+
 struct RenderOptions {
   int width = 640;                 // output width in pixels
   int height = 480;                // output height in pixels

@@ -167,8 +167,9 @@ Frame render_reference(const PreparedScene& prepared, const ReferenceOptions& op
   const Scene& scene = prepared.scene;
   const int W = scene.render.width, H = scene.render.height;
   const int samples = options.samples.value_or(scene.render.reference_samples);
-  if (samples <= 0 || samples > 65536)
-    throw InputError(fmt::format("reference samples: expected a positive number <= 65536, got {}", samples));
+  if (samples <= 0 || samples > kMaxReferenceSamples)
+    throw InputError(fmt::format("reference samples: expected a positive number <= {}, got {}",
+                                 kMaxReferenceSamples, samples));
   if (scene.lights.empty()) throw InputError(fmt::format("{}: the scene has no lights", scene.file.string()));
 
   const SceneGeometry& geo = prepared.geometry;

@@ -20,6 +20,7 @@
 
 #include "fss/error.h"
 #include "fss/io.h"
+#include "fss/lights.h"
 #include "fss/scene.h"
 #include "fss/parameters.h"
 #include "fss/technique.h"
@@ -154,9 +155,13 @@ class TableReader {
     return true;
   }
 
-  bool positive_int(std::string_view key, int& out) const {
+  // A positive integer, at most `hi` (said in the message when it is a real bound).
+  bool positive_int(std::string_view key, int& out, int hi = std::numeric_limits<int>::max()) const {
     std::int64_t v = 0;
-    if (!integer(key, v, 1, std::numeric_limits<int>::max(), "a positive integer")) return false;
+    const std::string what = hi == std::numeric_limits<int>::max()
+                                 ? std::string("a positive integer")
+                                 : fmt::format("a positive integer <= {}", hi);
+    if (!integer(key, v, 1, hi, what)) return false;
     out = static_cast<int>(v);
     return true;
   }
@@ -166,13 +171,9 @@ class TableReader {
   bool parts(int& out) const {
     if (has("parts") && has("samples"))
       fail("samples", "expected `parts` or its alias `samples`, not both");
-    // At most 4096: each part is a shadow-map layer, and the part grid's cols * rows must not
+    // Bounded: each part is a shadow-map layer, and the part grid's cols * rows must not
     // overflow (UBSan found it wrapping for counts near 2^31).
-    std::int64_t v = 0;
-    if (!integer(has("samples") ? "samples" : "parts", v, 1, 4096, "a positive integer <= 4096"))
-      return false;
-    out = static_cast<int>(v);
-    return true;
+    return positive_int(has("samples") ? "samples" : "parts", out, kMaxLightParts);
   }
 
   bool boolean(std::string_view key, bool& out) const {
@@ -429,13 +430,9 @@ class SceneReader {
                                       names, o.technique));
     }
     r.number("ambient", o.ambient, kUnit);
-    // Bounded as written: 16384 is the widest texture GL 4.5 implementations offer; the
-    // renderer may still shrink a size the GL or the memory cap cannot hold, with a warning.
-    {
-      std::int64_t v = 0;
-      if (r.integer("shadow_map_size", v, 1, 16384, "a positive integer <= 16384"))
-        o.shadow_map_size = static_cast<int>(v);
-    }
+    // Bounded as written; the renderer may still shrink a size the GL or the memory cap
+    // cannot hold, with a warning.
+    r.positive_int("shadow_map_size", o.shadow_map_size, kMaxShadowMapSize);
     r.number("bias_slope", o.bias_slope);
     r.number("bias_constant", o.bias_constant);
     r.number("normal_offset", o.normal_offset, kNonNegative);
@@ -445,13 +442,8 @@ class SceneReader {
              fmt::format("expected one of \"bilinear\", \"nearest\", got \"{}\"", o.shadow_filter));
     int parts = 0;
     if (r.parts(parts)) o.parts = parts;
-    // Rays per pixel and area light of the reference: bounded, or a typo is days of tracing
-    // (docs/scene-format.md). 65536 = 256 x 256 strata, 28x the suite's 2304.
-    {
-      std::int64_t v = 0;
-      if (r.integer("reference_samples", v, 1, 65536, "a positive integer <= 65536"))
-        o.reference_samples = static_cast<int>(v);
-    }
+    // Rays per pixel and area light of the reference: bounded, or a typo is days of tracing.
+    r.positive_int("reference_samples", o.reference_samples, kMaxReferenceSamples);
     if (r.positive_int("msaa", o.msaa) && o.msaa != 1 && o.msaa != 2 && o.msaa != 4 && o.msaa != 8)
       r.fail("msaa", fmt::format("expected 1, 2, 4 or 8 samples per pixel, got {}", o.msaa));
     // Every other key must belong to some technique: each reads (and checks) its own.
