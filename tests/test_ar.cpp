@@ -481,55 +481,6 @@ TEST_F(ArCli, EnvironmentLightsTheScene) {
   EXPECT_LT(changed, a.total() / 4);  // only around the small sphere and its shadows
 }
 
-// Ctrl-C during a video: the run stops after the frame in hand, finishes the MP4 and renames
-// it into place (exit 130), so the file plays and holds the frames written so far.
-TEST(ArVideo, InterruptLeavesAPlayableFile) {
-  TempDir dir;
-  const fs::path clip = dir.path() / "board.mp4", calib = dir.path() / "board.yml";
-  fss::SyntheticVideo o;
-  o.frames = 200;
-  fss::write_synthetic_board_video(clip, calib, {}, o);
-  const fs::path scene = dir.path() / "scene.toml";
-  write(scene, std::string("[ar]\n[render]\nshadow_map_size = 256\n"
-                           "[[object]]\nshape = \"sphere\"\nradius = 0.02\nposition = [0.1, 0.02, 0.06]\n") +
-                   kLight);
-  const fs::path out = dir.path() / "out.mp4";
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string s = scene.string(), c = clip.string(), k = calib.string(), w = out.string();
-    ::freopen("/dev/null", "w", stdout);
-    ::freopen("/dev/null", "w", stderr);
-    ::execl(FSS_CLI, FSS_CLI, "ar", s.c_str(), "--video", c.c_str(), "--intrinsics", k.c_str(), "-o",
-            w.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  // Interrupt once the temporary MP4 beside the output exists: the handler is installed
-  // before it is opened, and the run stops only after writing the frame in hand.
-  bool writing = false;
-  for (int i = 0; i < 6000 && !writing; ++i) {
-    for (auto& e : fs::directory_iterator(dir.path())) {
-      const std::string n = e.path().filename().string();
-      if (n.rfind(".out.mp4", 0) == 0) writing = true;
-    }
-    if (!writing) ::usleep(10000);
-  }
-  ASSERT_TRUE(writing) << "no frames were being written";
-  ::kill(pid, SIGINT);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130);
-  cv::VideoCapture cap(out.string(), cv::CAP_FFMPEG);
-  ASSERT_TRUE(cap.isOpened());
-  int n = 0;
-  cv::Mat f;
-  while (cap.read(f)) ++n;
-  EXPECT_GT(n, 0);
-  EXPECT_LT(n, 200);
-  EXPECT_EQ(dir.count(), 4u);  // board.mp4, board.yml, scene.toml, out.mp4: no temporary left
-}
-
 TEST(ArCharuco, BoardPoseFromARenderedImage) {
   // OpenCV's own drawing of a 5 x 4 ChArUco board, seen by a known camera; the board frame of
   // fss has its origin at the first inner chessboard corner (docs/ar.md).

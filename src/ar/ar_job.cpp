@@ -121,6 +121,9 @@ void write_pose_json(const std::filesystem::path& path, const std::string& input
 // Tracking needs a photo of some size (OpenCV's detectors assert on a 1x1 image), and the
 // renderer one within the image limits (fss/image.h).
 constexpr int kMinArSide = 32;
+// The longest video fss ar reads (about 55 minutes at 30 fps); its poses are kept in memory
+// for --pose-out. The same bound as fss ar synth-video --frames.
+constexpr long kMaxVideoFrames = 100000;
 void check_ar_frame_size(const std::string& name, int w, int h) {
   if (w < kMinArSide || h < kMinArSide)
     throw InputError(fmt::format("{}: {}x{} pixels; expected at least {}x{} to track a board in", name, w,
@@ -176,8 +179,15 @@ ArResult run_video(const ArJob& job) {
   const int W = bgr.cols, H = bgr.rows;
   check_ar_frame_size(name, W, H);
   double fps = cap.get(cv::CAP_PROP_FPS);
-  if (!(fps > 0 && fps < 1000)) fps = 30.0;
-  const int total = std::max(0, static_cast<int>(cap.get(cv::CAP_PROP_FRAME_COUNT)));
+  if (!(fps > 0 && fps < 1000)) {
+    spdlog::warn("{}: the file gives no usable frame rate ({}); writing at 30 fps", name, fps);
+    fps = 30.0;
+  }
+  const double count = cap.get(cv::CAP_PROP_FRAME_COUNT);
+  if (count > kMaxVideoFrames)
+    throw InputError(fmt::format("{}: {:.0f} frames; at most {} frames are read (docs/reliability.md)",
+                                 name, count, kMaxVideoFrames));
+  const int total = count > 0 ? static_cast<int>(count) : 0;
   const Intrinsics k = intrinsics_for(ar, W, H);
   Tracker tracker(ar.target, k);
   Undistorter und(k, W, H, ar.undistort);
@@ -201,6 +211,9 @@ ArResult run_video(const ArJob& job) {
   for (int i = 0;; ++i) {
     if (i > 0 && !cap.read(bgr)) break;
     if (bgr.empty()) break;
+    if (i >= kMaxVideoFrames)  // a stream whose header gave no count
+      throw InputError(fmt::format("{}: more than {} frames; at most {} frames are read "
+                                   "(docs/reliability.md)", name, kMaxVideoFrames, kMaxVideoFrames));
     if (bgr.cols != W || bgr.rows != H)
       throw InputError(fmt::format("{}: frame {} is {}x{}, the first was {}x{}", name, i, bgr.cols,
                                    bgr.rows, W, H));

@@ -18,7 +18,8 @@ class VideoEncoder {
   VideoEncoder& operator=(const VideoEncoder&) = delete;
 
   void write(const cv::Mat& bgr);
-  // Closes the stream (the MP4 index is written) and renames the file into place.
+  // Closes the stream (the MP4 index is written), checks that every frame reads back, and
+  // renames the file into place (with the command's other outputs, under an OutputBatch).
   void finish();
   const std::string& codec() const { return codec_; }
 
@@ -26,6 +27,7 @@ class VideoEncoder {
   std::filesystem::path output_, tmp_;
   cv::VideoWriter writer_;
   std::string codec_;
+  long frames_ = 0;
   bool done_ = false;
 };
 

@@ -231,7 +231,7 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const std::s
     std::memcpy(p, &mesh.indices[3 * t], 12);
     p += 12;
   }
-  write_file_atomic(path, out);
+  write_file_atomic(path, out, Commit::now);  // a cache of built models, kept for later runs
 }
 
 bool read_ply_header(const std::filesystem::path& path, std::string& comment, std::size_t& faces) {

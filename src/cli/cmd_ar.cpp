@@ -2,8 +2,6 @@
 // fss ar synth-video -o OUT.mp4 [--intrinsics-out F] [--truth-out F] [--frames N] ...
 #include <unistd.h>
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -15,13 +13,11 @@
 #include "fss/ar/ar.h"
 #include "fss/ar/synthetic.h"
 #include "fss/error.h"
+#include "fss/fuzzy.h"
 #include "fss/outputs/outputs.h"
 
 namespace fss::cli {
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void on_sigint(int) { g_stop.store(true); }
 
 struct ArArgs {
   std::string scene, output, image, video, intrinsics, pose_out, env;
@@ -88,21 +84,28 @@ void run(const ArArgs& a) {
     throw InputError(fmt::format("-o {}: a video is written as MP4, expected a .mp4 name", a.output));
   if (!video && !ar.image.empty()) check_output_name("-o", a.output, OutputKind::Composite);
 
+  // An output that is an input or another output would be lost: refused before any work.
+  {
+    std::vector<std::pair<std::string, fs::path>> inputs{
+        {"scene file", job.scene.file}, {"photo", ar.image}, {"video", ar.video},
+        {"intrinsics file", ar.intrinsics}, {"environment image", job.scene.environment.image},
+        {"background image", job.scene.background.image}, {"depth image", job.scene.receiver.depth}};
+    for (const auto& o : job.scene.objects) inputs.emplace_back("mesh", o.mesh);
+    inputs.emplace_back("fuzzy system", FuzzyTechniqueOptions::read(job.scene.render.technique_options).fis);
+    check_outputs_apart({{"-o", a.output}, {"--pose-out", a.pose_out}}, inputs);
+  }
+
   const bool tty = ::isatty(STDERR_FILENO);
-  job.stop = &g_stop;
   if (tty) job.progress = draw_progress;
-  g_stop.store(false);
-  // Only a video can be stopped in the middle (its file is finished and kept).
-  auto previous = video ? std::signal(SIGINT, on_sigint) : SIG_DFL;
+  // Ctrl-C, SIGTERM and SIGHUP end the run at once through main's handler: the temporary
+  // MP4 is removed and an existing output stays as it was (exit 130, 143, 129).
   ArResult r;
   try {
     r = run_ar(job);
   } catch (...) {
-    if (video) std::signal(SIGINT, previous);
     if (tty && video) std::fputc('\n', stderr);
     throw;
   }
-  if (video) std::signal(SIGINT, previous);
   if (tty && video) std::fputc('\n', stderr);
   if (video)
     spdlog::info("{} frames: {} tracked, {} with a kept pose, {} photo alone; codec {}", r.frames,
@@ -110,12 +113,6 @@ void run(const ArArgs& a) {
   else if (!r.poses.empty())
     spdlog::info("reprojection RMS {:.3f} px", r.poses.front().rms_px);
   std::cout << a.output << "\n";
-  if (r.interrupted) {
-    std::cerr << fmt::format("fss: interrupted after {} frames; {} is complete up to there\n",
-                             r.frames, a.output);
-    std::cout.flush();
-    std::exit(130);
-  }
 }
 
 }  // namespace
@@ -164,6 +161,7 @@ void add_ar_command(CLI::App& app) {
     check_output_path(out, "-o");
     if (!calib.empty()) check_output_path(calib, "--intrinsics-out");
     if (!truth.empty()) check_output_path(truth, "--truth-out");
+    check_outputs_apart({{"-o", out}, {"--intrinsics-out", calib}, {"--truth-out", truth}}, {});
     std::string codec = write_synthetic_board_video(out, calib, truth, opt);
     spdlog::info("{}: {} frames, codec {}", out, opt.frames, codec);
     std::cout << out << "\n";

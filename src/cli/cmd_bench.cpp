@@ -72,6 +72,8 @@ void add_bench_command(CLI::App& app) {
                                    o.models_dir.string()));
     if (fs::exists(o.out_dir) && !fs::is_directory(o.out_dir))
       throw InputError(fmt::format("-o {}: exists and is not a folder", o.out_dir.string()));
+    // Built models and results must not land among the source meshes they are made from.
+    check_outputs_apart({{"-o", o.out_dir}}, {{"--models folder", o.models_dir}});
     // The folder is created by run_bench once every option is checked (with the models in it).
 
     HeadlessContext context;

@@ -72,6 +72,7 @@ void add_fis_commands(CLI::App& app) {
   plot->callback([pa] {
     check_output_path(pa->output, "-o");
     FuzzySystem sys = load_system(pa->file);
+    if (!is_shipped_system_name(pa->file)) check_outputs_apart({{"-o", pa->output}}, {{"fuzzy system", pa->file}});
     plot_fuzzy_system(sys, pa->output, pa->table);
     std::cout << pa->output << "\n";
   });

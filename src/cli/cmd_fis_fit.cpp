@@ -66,6 +66,15 @@ void add_fis_fit_command(CLI::App& fis) {
     // Every scene is read once before anything is created or rendered.
     for (auto& f : job->train) load_scene(f);
     for (auto& f : job->held_out) load_scene(f);
+    {
+      std::vector<std::pair<std::string, fs::path>> inputs;
+      for (auto& f : job->train) inputs.emplace_back("training scene", f);
+      for (auto& f : job->held_out) inputs.emplace_back("held-out scene", f);
+      if (!job->start.empty() && !is_shipped_system_name(job->start)) inputs.emplace_back("--start system", job->start);
+      check_outputs_apart({{"-o", job->output}}, inputs);
+      if (fs::exists(job->cache) && !fs::is_directory(job->cache))
+        throw InputError(fmt::format("--cache {}: exists and is not a folder", job->cache));
+    }
     fs::create_directories(job->cache);
     HeadlessContext context;
     std::vector<FitScene> train, test;

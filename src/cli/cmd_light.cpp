@@ -41,7 +41,10 @@ void add_light_commands(CLI::App& app) {
       throw InputError(fmt::format("--levels {}: expected 0 to 16", o.levels));
     if (o.parts < 1)
       throw InputError(fmt::format("--parts/--samples {}: expected a positive number of parts", o.parts));
-    if (!args->output.empty()) check_output_path(args->output, "-o");
+    if (!args->output.empty()) {
+      check_output_path(args->output, "-o");
+      check_outputs_apart({{"-o", args->output}}, {{"panorama", args->env}});
+    }
     const LightEstimate est = estimate_lights(load_environment(args->env), o);
     const std::string text = estimate_to_toml(est, args->env, o.parts);
     if (args->output.empty())

@@ -1,5 +1,6 @@
 // fss: fuzzy soft shadows for augmented reality, command line.
-// Exit codes: 0 success, 2 bad input (one message naming the file, line and key), 1 failure.
+// Exit codes: 0 success, 2 bad input (one message naming the file, line and key), 1 failure,
+// 130/143/129 interrupted by SIGINT/SIGTERM/SIGHUP (nothing written).
 #include <cstdlib>
 #include <iostream>
 
@@ -8,6 +9,7 @@
 
 #include "cli/commands.h"
 #include "fss/error.h"
+#include "fss/io.h"
 #include "fss/version.h"
 
 namespace fss::cli {
@@ -42,8 +44,13 @@ int main(int argc, char** argv) {
   fss::cli::add_bench_command(app);
   fss::cli::add_ar_command(app);
   fss::cli::add_light_commands(app);
+  // Interrupts remove this command's temporaries and exit 128 + signal (fss/io.h); the
+  // batch lands every output of the command together at the end, or none of them.
+  fss::install_interrupt_cleanup();
   try {
+    fss::OutputBatch outputs;
     app.parse(argc, argv);
+    outputs.commit();
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

@@ -12,44 +12,13 @@
 #include "fss/context.h"
 #include "fss/error.h"
 #include "fss/fuzzy.h"
+#include "fss/io.h"
 #include "fss/outputs/outputs.h"
 #include "fss/tools/reference.h"
 #include "fss/renderer.h"
 #include "fss/technique.h"
 
 namespace fss::cli {
-
-void check_output_path(const std::string& path, const std::string& what) {
-  namespace fs = std::filesystem;
-  fs::path p(path);
-  if (p.filename().empty() || fs::is_directory(p))
-    throw InputError(fmt::format("{} {}: expected a file name, got a folder", what, path));
-  fs::path dir = p.parent_path();
-  if (!dir.empty() && !fs::is_directory(dir))
-    throw InputError(fmt::format("{} {}: folder {} does not exist", what, path, dir.string()));
-}
-
-void check_outputs_apart(const std::vector<std::pair<std::string, std::filesystem::path>>& outputs,
-                         const std::vector<std::pair<std::string, std::filesystem::path>>& inputs) {
-  namespace fs = std::filesystem;
-  // weakly_canonical resolves "..", "." and symlinks of the parts that exist, so two spellings
-  // of one file compare equal whether or not the output exists yet.
-  auto same = [](const fs::path& a, const fs::path& b) {
-    std::error_code ea, eb;
-    const fs::path ca = fs::weakly_canonical(fs::absolute(a), ea), cb = fs::weakly_canonical(fs::absolute(b), eb);
-    return !ea && !eb && ca == cb;
-  };
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    for (const auto& [what, in] : inputs)
-      if (!in.empty() && same(outputs[i].second, in))
-        throw InputError(fmt::format("{} {}: is the {} this command reads; expected another file, "
-                                     "nothing written", outputs[i].first, outputs[i].second.string(), what));
-    for (std::size_t j = 0; j < i; ++j)
-      if (same(outputs[i].second, outputs[j].second))
-        throw InputError(fmt::format("{} {}: is also {}; expected a file of its own, nothing written",
-                                     outputs[i].first, outputs[i].second.string(), outputs[j].first));
-  }
-}
 
 void run_render_job(const RenderJob& job) {
   // Every argument is checked before the (slow) GL work, so bad input never costs a render.

@@ -1,6 +1,7 @@
 #pragma once
 // One render from the command line: load, check every output before any work, render
 // headless, write all outputs atomically, report.
+#include "fss/io.h"  // check_output_path, check_outputs_apart
 #include <optional>
 #include <string>
 #include <utility>
@@ -22,13 +23,5 @@ struct RenderJob {
 };
 
 void run_render_job(const RenderJob& job);
-
-// Throws InputError naming both when an output is one of the inputs (what each is, a path) or
-// when two outputs are the same file, however spelled.
-void check_outputs_apart(const std::vector<std::pair<std::string, std::filesystem::path>>& outputs,
-                         const std::vector<std::pair<std::string, std::filesystem::path>>& inputs);
-
-// Throws InputError when `path` cannot be an output file (missing folder, is a folder).
-void check_output_path(const std::string& path, const std::string& what);
 
 }  // namespace fss::cli

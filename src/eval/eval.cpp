@@ -21,6 +21,7 @@
 #include "fss/fuzzy.h"
 #include "fss/outputs/outputs.h"
 #include "fss/io.h"
+#include "tools/gnuplot.h"
 #include "fss/tools/reference.h"
 #include "fss/tools/stats.h"
 #include "fss/technique.h"
@@ -101,7 +102,7 @@ void write_frame(const fs::path& path, const Frame& f, const std::string& key) {
   std::vector<std::uint8_t> receiver = f.receiver;
   receiver.resize(f.mask.size(), 0);
   put(out, receiver);
-  write_file_atomic(path, out);
+  write_file_atomic(path, out, Commit::now);  // a cache: kept even if the run fails later
 }
 
 bool read_frame(const fs::path& path, const std::string& key, Frame& f) {
@@ -201,8 +202,9 @@ void plot_quality_time(const fs::path& png, const std::string& scene, const std:
   std::string d;
   for (auto& r : rows) d += fmt::format("{:.6f} {:.6f} \"{}\"\n", r.gpu_ms, r.metrics.penumbra_rmse, r.technique);
   {
-    std::ofstream(data) << d;
-    std::ofstream(script) << fmt::format(
+    std::ofstream data_out(data), script_out(script);
+    data_out << d;
+    script_out << fmt::format(
         "set terminal pngcairo size 640,420 font 'sans,10' noenhanced\n"
         "set output '{}'\n"
         "set title 'Quality versus GPU time: {}'\n"
@@ -213,13 +215,15 @@ void plot_quality_time(const fs::path& png, const std::string& scene, const std:
         "'' using 1:2:3 with labels offset 0.8,0.8 left\n",
         tmp_png.string(), scene, data.string());
   }
-  const std::string cmd = fmt::format("gnuplot '{}' 2>&1", script.string());
-  const int rc = std::system(cmd.c_str());
-  fs::remove(data);
-  fs::remove(script);
-  if (rc != 0 || !fs::exists(tmp_png)) {
-    fs::remove(tmp_png);
-    spdlog::warn("gnuplot failed (exit {}); no plot {}", rc, png.string());
+  const fs::path errors = temporary_path_for(png.parent_path() / (png.stem().string() + ".err"));
+  std::string failure = run_gnuplot(script, errors);
+  discard_temporary(data);
+  discard_temporary(script);
+  std::error_code ec;
+  if (failure.empty() && (fs::file_size(tmp_png, ec) == 0 || ec)) failure = "no picture written (disk full?)";
+  if (!failure.empty()) {
+    discard_temporary(tmp_png);
+    spdlog::warn("{}: no plot: {}", png.string(), failure);
     return;
   }
   commit_file(tmp_png, png);
@@ -308,6 +312,25 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
   for (auto& s : opt.scenes) scenes.push_back(load_scene(s));
   if (fs::exists(opt.out) && !fs::is_directory(opt.out))
     throw InputError(fmt::format("-o {}: exists and is not a folder", opt.out.string()));
+  {
+    // Every file this run writes, against every file it reads.
+    std::vector<std::pair<std::string, fs::path>> outputs{
+        {"results", opt.out / "results.csv"}, {"results", opt.out / "results.md"},
+        {"reference noise", opt.out / "reference_noise.csv"}};
+    std::vector<std::pair<std::string, fs::path>> inputs;
+    for (auto& scene : scenes) {
+      const std::string name = scene.file.stem().string();
+      inputs.emplace_back("scene file", scene.file);
+      for (const auto& o : scene.objects) inputs.emplace_back("mesh", o.mesh);
+      inputs.emplace_back("background image", scene.background.image);
+      inputs.emplace_back("environment image", scene.environment.image);
+      inputs.emplace_back("depth image", scene.receiver.depth);
+      outputs.emplace_back("plot", opt.out / fmt::format("{}-quality-time.png", name));
+      for (auto& spec : specs)
+        outputs.emplace_back("error map", opt.out / fmt::format("{}-{}-error.png", name, safe_name(spec.label)));
+    }
+    check_outputs_apart(outputs, inputs);
+  }
   if (!fs::is_directory(opt.out)) fs::create_directories(opt.out);
   const fs::path cache = opt.out / "cache";
   fs::create_directories(cache);
@@ -374,8 +397,10 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
     }
     if (opt.plots) plot_quality_time(opt.out / fmt::format("{}-quality-time.png", name), name, scene_rows);
     rows.insert(rows.end(), scene_rows.begin(), scene_rows.end());
-    write_results(opt.out, rows, gl, refs);  // after every scene: a partial run still reports
   }
+  // Under the command's OutputBatch every file lands at the end, together: an interrupted or
+  // failed run leaves the folder's previous results whole (only the reference cache grows).
+  write_results(opt.out, rows, gl, refs);
   progress.finish();
   return rows;
 }

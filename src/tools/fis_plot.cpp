@@ -16,6 +16,7 @@
 
 #include "fss/error.h"
 #include "fss/io.h"
+#include "tools/gnuplot.h"
 #include "fss/tools/plot.h"
 
 namespace fss {
@@ -35,22 +36,19 @@ struct ScratchDir {
     path = std::filesystem::temp_directory_path() /
            fmt::format("fss-fis-plot-{}-{}", ::getpid(), counter++);
     std::filesystem::create_directories(path);
+    register_temporary(path);
   }
   ~ScratchDir() {
     std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(path, ec)) forget_temporary(e.path());
     std::filesystem::remove_all(path, ec);
+    forget_temporary(path);
   }
 };
 
 std::string gnuplot_quote(const std::string& s) {  // gnuplot single-quoted string
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
 }
 
@@ -68,8 +66,10 @@ bool on_path(const std::string& program) {
 }
 
 void write_text(const std::filesystem::path& path, const std::string& text) {
+  register_temporary(path);  // inside the scratch folder, which forgets it when done
   std::ofstream out(path, std::ios::binary);
   out << text;
+  out.close();
   if (!out) throw RuntimeError(fmt::format("{}: cannot write plot data", path.string()));
 }
 
@@ -237,20 +237,14 @@ void plot_fuzzy_system(const FuzzySystem& system, const std::filesystem::path& p
   gp += "\nunset multiplot\nset output\n";
   write_text(dir / "plot.gp", gp);
 
-  auto err = dir / "gnuplot.err";
-  std::string command = fmt::format("gnuplot {} > /dev/null 2> {}", shell_quote((dir / "plot.gp").string()),
-                                    shell_quote(err.string()));
-  int status = std::system(command.c_str());
+  // The scratch folder is under /tmp, so its errors file is not registered on its own.
+  std::string failure = run_gnuplot(dir / "plot.gp", dir / "gnuplot.err");
   std::error_code ec;
-  bool ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0 &&
-            std::filesystem::file_size(tmp_png, ec) > 0 && !ec;
-  if (!ok) {
-    std::filesystem::remove(tmp_png, ec);
-    std::ifstream in(err);
-    std::stringstream message;
-    message << in.rdbuf();
-    throw RuntimeError(fmt::format("{}: gnuplot failed (status {}): {}", png.string(), status,
-                                   message.str()));
+  if (failure.empty() && (std::filesystem::file_size(tmp_png, ec) == 0 || ec))
+    failure = "gnuplot wrote no picture (disk full?)";
+  if (!failure.empty()) {
+    discard_temporary(tmp_png);
+    throw RuntimeError(fmt::format("{}: {}", png.string(), failure));
   }
   commit_file(tmp_png, png);
 }
