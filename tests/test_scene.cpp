@@ -658,3 +658,39 @@ TEST(SceneGeometry, UnreadableMeshIsBadInput) {
   s.objects.push_back(o);
   EXPECT_THROW(fss::build_geometry(s), fss::InputError);
 }
+
+// toml++ 3.3 reaches undefined behaviour for some non-ASCII code points where it looks for
+// whitespace (marzer/tomlplusplus #190, #295): the guard refuses them there, with the line
+// and column, and keeps non-ASCII text in comments and strings.
+TEST(SceneGuard, NonAsciiOutsideStringsAndCommentsIsBadInputWithItsPlace) {
+  auto message = [](const std::string& text) {
+    try {
+      fss::parse_scene(text, "s.toml", ".");
+    } catch (const fss::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // A value followed by U+2001 (EM QUAD), the fuzzer's find; U+032A at the start (#295).
+  EXPECT_EQ(message("[render]\nwidth = 64\xE2\x80\x81\n").rfind("s.toml:2:11: a non-ASCII character outside", 0), 0u)
+      << message("[render]\nwidth = 64\xE2\x80\x81\n");
+  EXPECT_EQ(message("\xCC\xAA").rfind("s.toml:1:1: a non-ASCII", 0), 0u);
+  // #190: a line-ending backslash in a multi-line string, then U+00A7.
+  EXPECT_NE(message("x = \"\"\"\\\n\xC2\xA7\"\"\"\n").find("s.toml:2:1: a non-ASCII character right after a line-ending backslash"),
+            std::string::npos);
+  // Not UTF-8: a lone continuation byte, an overlong '/', a surrogate, a cut sequence.
+  for (std::string bad : {"# \x80\n", "# \xC0\xAF\n", "# \xED\xA0\x80\n", "# \xE2\x80"})
+    EXPECT_NE(message(bad).find("s.toml:1:3: not UTF-8 text"), std::string::npos) << message(bad);
+  // Comments, strings of every kind and a byte-order mark keep their text; the scene reads.
+  const std::string ok =
+      "\xEF\xBB\xBF# Caf\xC3\xA9 \xE2\x80\x81 sc\xC3\xA8ne\n"
+      "[render]\n"
+      "technique = \"hard\" # \xE6\x97\xA5\xE6\x9C\xAC\n"
+      "[[object]]\nshape = \"sphere\"\nradius = 0.5\nposition = [0.0, 1.0, 0.0]\n"
+      "name = 'caf\xC3\xA9'\n"
+      "[[light]]\ntype = \"point\"\nposition = [0.0, 3.0, 0.0]\n";
+  const std::string m = message(ok);
+  // The guard lets it through: whatever toml++ or the scene reader says is not about UTF-8.
+  EXPECT_EQ(m.find("non-ASCII"), std::string::npos) << m;
+  EXPECT_EQ(m.find("UTF-8"), std::string::npos) << m;
+}

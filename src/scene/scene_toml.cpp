@@ -18,6 +18,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "scene/toml_guard.h"
 #include "fss/error.h"
 #include "fss/io.h"
 #include "fss/lights.h"
@@ -690,6 +691,7 @@ class SceneReader {
 
 Scene parse_scene(const std::string& text, const std::string& name,
                   const std::filesystem::path& base_dir) {
+  detail::check_toml_text(text, name);  // what toml++ 3.3 must not see (scene/toml_guard.h)
   toml::table root;
   try {
     root = toml::parse(text, name);
