@@ -21,6 +21,7 @@ option(FSS_BUILD_CLI "Build the fss command-line tool and the viewer" ON)
 option(FSS_BUILD_TESTS "Build the GoogleTest suite" ${FSS_TOP_LEVEL})
 option(FSS_BUILD_BENCH "Build the Google Benchmark programs" ${FSS_TOP_LEVEL})
 option(FSS_INSTALL "Generate the install rules" ${FSS_TOP_LEVEL})
+option(FSS_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang; cmake --preset fuzz)" OFF)
 
 if(FSS_TOP_LEVEL)
   set(CMAKE_CXX_STANDARD 20)
@@ -57,6 +58,7 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 find_path(STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
+find_package(JPEG REQUIRED)
 # Outputs, AR and tools.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d aruco)
 find_package(embree 3 REQUIRED)
@@ -108,7 +110,7 @@ target_include_directories(fss_core PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(fss_core
   PUBLIC glm::glm
   PRIVATE PkgConfig::EPOXY PkgConfig::FUZZYLITE tomlplusplus::tomlplusplus OpenGL::EGL
-          assimp::assimp TBB::tbb spdlog::spdlog fmt::fmt Threads::Threads)
+          assimp::assimp TBB::tbb spdlog::spdlog fmt::fmt Threads::Threads JPEG::JPEG)
 
 fss_add_library(fss_outputs outputs DIRS outputs)
 target_link_libraries(fss_outputs PUBLIC fss_core PRIVATE opencv_core opencv_imgcodecs fmt::fmt)
@@ -187,4 +189,7 @@ if(FSS_BUILD_TESTS)
 endif()
 if(FSS_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(FSS_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -236,6 +236,18 @@ TEST(MeshLoad, DataThatContradictsTheHeaderIsRefusedWithWhatIsWrong) {
                        "property float y\nproperty float z\nelement face 100\n"
                        "property list uchar int vertex_indices\nend_header\n";
   binary += std::string(600, '\0');  // 50 of the 300 vertices, no faces
+  // One triangle in binary, then with its face's length set to `n` and an index set to `i`.
+  auto binary_triangle = [](unsigned char n, int i, const std::string& tail) {
+    std::string s = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+                    "property float y\nproperty float z\nelement face 1\n"
+                    "property list uchar int vertex_indices\nend_header\n";
+    const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    s.append(reinterpret_cast<const char*>(v), sizeof v);
+    s.push_back(static_cast<char>(n));
+    const int f[3] = {0, i, 2};
+    s.append(reinterpret_cast<const char*>(f), 4u * n);
+    return s + tail;
+  };
   const struct {
     const char* name;
     std::string text;
@@ -249,7 +261,12 @@ TEST(MeshLoad, DataThatContradictsTheHeaderIsRefusedWithWhatIsWrong) {
       {"index.ply", ply_head + tri + "3 0 1 7\n", "face 0: vertex index 7 is out of range"},
       {"short.ply", ply_head + tri + "3 0 1\n", "face 0: expected 3 items of vertex_indices"},
       {"cut.ply", ply_head + tri, "declares 1 face elements, the file holds 0"},
-      {"binary.ply", binary, "the file holds 600 (cut short?)"},
+      {"binary.ply", binary, "declares 300 vertex elements, the file holds 50 (cut short?)"},
+      // The libFuzzer find (docs/reliability.md): a binary face of no indices, which made
+      // Assimp's post-processing abort, with bytes left over after it.
+      {"empty-face.ply", binary_triangle(0, 1, std::string(12, '\x81')), "face 0: expected 3 or more vertex indices, got 0"},
+      {"binary-index.ply", binary_triangle(3, 5, ""), "face 0: vertex index 5 is out of range"},
+      {"binary-tail.ply", binary_triangle(3, 1, "junk"), "4 bytes after the last declared element"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);

@@ -8,6 +8,7 @@
 
 #include "fss/ar/ar.h"
 #include "fss/error.h"
+#include "fss/io.h"
 #include "fss/image.h"
 
 namespace fss {
@@ -17,6 +18,23 @@ Intrinsics load_intrinsics(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
     throw InputError(fmt::format("{}: calibration file not found", name));
+  // cv::FileStorage's parsers dereference null on some malformed text (an XML file with NUL
+  // bytes crashed it, found by fuzz/fuzz_calibration.cpp): a calibration is a small text
+  // file, so anything else is refused before OpenCV reads it.
+  {
+    constexpr std::uintmax_t kMaxCalibrationBytes = 1 << 20;
+    const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
+    if (ec || bytes > kMaxCalibrationBytes)
+      throw InputError(fmt::format("{}: {} bytes; a calibration file is text of at most {} bytes", name,
+                                   ec ? 0 : bytes, kMaxCalibrationBytes));
+    const std::string text = read_text_file(file);
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      const auto c = static_cast<unsigned char>(text[i]);
+      if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7F)
+        throw InputError(fmt::format("{}: byte {} is control character 0x{:02x}; expected a text "
+                                     "calibration file (YAML/XML/JSON)", name, i, c));
+    }
+  }
   cv::FileStorage fs;
   try {
     fs.open(name, cv::FileStorage::READ);

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdint>
+#include <cstring>
+#include <iterator>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -193,27 +195,69 @@ void check_ply(const std::filesystem::path& file, std::istream& in) {
   }
   if (format != "binary_little_endian" && format != "binary_big_endian")
     bad(file, fmt::format("unknown PLY format '{}'", format));
-  // Binary: the bytes must cover every element. Fixed-size elements are counted exactly; a
-  // list takes at least its length field, and a face list at least three indices.
-  const auto start = in.tellg();
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  if (start < 0 || size < start) bad(file, "cannot measure the file");
-  const std::uint64_t have = static_cast<std::uint64_t>(size - start);
-  std::uint64_t need = 0;
-  const std::uint64_t cap = std::numeric_limits<std::uint64_t>::max() / 4;
+  // Binary: every row is walked as the header lays it out, so the bytes must hold exactly the
+  // declared elements, and each face list must have 3 or more indices in range (a face of 0
+  // or 1 indices made Assimp's post-processing abort, docs/reliability.md).
+  const bool big = format == "binary_big_endian";
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::uint64_t at = 0;
+  auto value = [&](const std::string& type, const char* what, std::uint64_t row) -> double {
+    const int n = ply_size(type);
+    if (data.size() - at < static_cast<std::uint64_t>(n))
+      bad(file, fmt::format("{} {}: the file ends inside it (cut short?)", what, row));
+    unsigned char b[8];
+    for (int i = 0; i < n; ++i) b[i] = static_cast<unsigned char>(data[at + (big ? n - 1 - i : i)]);
+    at += static_cast<std::uint64_t>(n);
+    const std::string t = type;
+    if (t == "float" || t == "float32") {
+      float f;
+      std::memcpy(&f, b, 4);
+      return f;
+    }
+    if (t == "double" || t == "float64") {
+      double d;
+      std::memcpy(&d, b, 8);
+      return d;
+    }
+    std::uint64_t u = 0;
+    for (int i = n - 1; i >= 0; --i) u = (u << 8) | b[i];
+    const bool is_signed = t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
+    if (is_signed && (u >> (8 * n - 1)) & 1u) return static_cast<double>(static_cast<std::int64_t>(u) - (std::int64_t{1} << (8 * n)));
+    return static_cast<double>(u);
+  };
   for (const auto& e : elements) {
-    std::uint64_t per = 0;
-    for (const auto& p : e.props)
-      per += p.list ? ply_size(p.count_type) + (e.name == "face" ? 3u * ply_size(p.type) : 0u)
-                    : static_cast<std::uint64_t>(ply_size(p.type));
-    if (per && e.count > cap / per) bad(file, fmt::format("element {}: count {} is too large", e.name, e.count));
-    need += per * e.count;
-    if (need > cap) bad(file, "the header declares more data than any file can hold");
+    const bool face = e.name == "face";
+    for (std::uint64_t r = 0; r < e.count; ++r) {
+      if (at == data.size())
+        bad(file, fmt::format("the header declares {} {} elements, the file holds {} (cut short?)", e.count, e.name, r));
+      for (const auto& p : e.props) {
+        if (!p.list) {
+          at += static_cast<std::uint64_t>(ply_size(p.type));
+          if (at > data.size()) bad(file, fmt::format("{} {}: the file ends inside it (cut short?)", e.name, r));
+          continue;
+        }
+        const double k = value(p.count_type, e.name.c_str(), r);
+        if (!(k >= 0)) bad(file, fmt::format("{} {}: a negative length of {}", e.name, r, p.name));
+        if (face && k < 3) bad(file, fmt::format("face {}: expected 3 or more vertex indices, got {}", r, k));
+        if (!face) {
+          at += static_cast<std::uint64_t>(k) * static_cast<std::uint64_t>(ply_size(p.type));
+          if (at > data.size()) bad(file, fmt::format("{} {}: the file ends inside it (cut short?)", e.name, r));
+          continue;
+        }
+        for (std::uint64_t j = 0; j < static_cast<std::uint64_t>(k); ++j) {
+          const double idx = value(p.type, "face", r);
+          if (!(idx >= 0 && idx < static_cast<double>(nv)))
+            bad(file, fmt::format("face {}: vertex index {} is out of range (the file has {} vertices)", r, idx, nv));
+        }
+      }
+    }
   }
-  if (have < need)
-    bad(file, fmt::format("the header declares at least {} bytes of data, the file holds {} (cut short?)",
-                          need, have));
+  // Some writers end the file with a newline; anything else there means the header is wrong.
+  const bool blank_tail = std::all_of(data.begin() + static_cast<std::ptrdiff_t>(at), data.end(),
+                                      [](char c) { return c == '\n' || c == '\r' || c == ' '; });
+  if (!blank_tail)
+    bad(file, fmt::format("{} bytes after the last declared element; expected the file to end there",
+                          data.size() - at));
 }
 
 }  // namespace
