@@ -205,6 +205,35 @@ TEST(ArIntrinsics, DefaultAndScaling) {
   EXPECT_THROW(fss::fit_intrinsics(d, 640, 640), fss::InputError);
 }
 
+// What fuzz/fuzz_calibration.cpp found (docs/reliability.md), kept as regressions: an XML
+// file on which cv::FileStorage dereferences null (now read in a child process), a YAML file
+// whose root is not a map (an OpenCV assertion), a matrix of 200000 x 200000 (48 GB asked
+// for), and control bytes. Each is one InputError naming the file.
+TEST(ArIntrinsics, FuzzFindsAreInputErrors) {
+  TempDir dir;
+  const fs::path data = fs::path(FSS_SOURCE_DIR) / "tests" / "data" / "calibration";
+  const fs::path nul = dir.path() / "nul.yml";
+  std::string with_nul = "%YAML:1.0\n---\nimage_width: 6";
+  with_nul.push_back('\0');
+  write(nul, with_nul + "40\n");
+  const std::pair<fs::path, const char*> cases[] = {
+      {data / "fuzz-xml-null-deref.xml", "expected an OpenCV calibration file"},
+      {data / "fuzz-root-not-a-map.yml", "not a usable OpenCV calibration file"},
+      {data / "huge-matrix.xml", "camera_matrix: 200000 x 200000 values"},
+      {nul, "control character 0x00"},
+  };
+  for (const auto& [file, expect] : cases) {
+    try {
+      fss::load_intrinsics(file);
+      ADD_FAILURE() << file << " was accepted";
+    } catch (const fss::InputError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(file.string() + ": ", 0), 0u) << m;
+      EXPECT_NE(m.find(expect), std::string::npos) << m;
+    }
+  }
+}
+
 TEST(ArIntrinsics, GarbageFilesAreInputErrors) {
   TempDir dir;
   const fs::path junk = dir.path() / "junk.yml";

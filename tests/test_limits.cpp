@@ -1,11 +1,17 @@
 // Resource limits on what input may ask for (issue: hostile input): each is refused with
 // InputError naming the input and the limit, before the work or the allocation it would size.
+#include <unistd.h>
+
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
+#include "ar/photo.h"
 #include "fss/error.h"
 #include "fss/image.h"
 #include "fss/lights.h"
@@ -59,3 +65,52 @@ TEST(Limits, LightPartsPastTheLimitAreRefused) {
 }
 
 }  // namespace
+
+// What fuzz/fuzz_image.cpp found (docs/reliability.md), kept as regressions. stb_image's JPEG
+// decoder indexed past its 257-entry Huffman size table when a DHT segment's 16 counts add up
+// to more than 256: JPEG now goes through libjpeg-turbo, which refuses the table. OpenCV
+// asserted (cv::Exception, exit 1) on a BMP header claiming 2^31 rows: fss ar's photo reader
+// makes that bad input.
+TEST(FuzzFinds, BogusJpegHuffmanTableAndHugeBmpAreInputErrors) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("fss_fuzz_finds_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  cv::Mat img(6, 8, CV_8UC3, cv::Scalar(40, 120, 200));
+  std::vector<unsigned char> jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", img, jpeg));
+  std::size_t dht = 0;
+  for (std::size_t i = 0; i + 1 < jpeg.size(); ++i)
+    if (jpeg[i] == 0xFF && jpeg[i + 1] == 0xC4) {
+      dht = i;
+      break;
+    }
+  ASSERT_GT(dht, 0u) << "no DHT segment in OpenCV's JPEG";
+  for (int k = 0; k < 16; ++k) jpeg[dht + 5 + static_cast<std::size_t>(k)] = 0xFF;  // 16 x 255 codes
+  const auto bad_jpeg = dir / "huffman.jpg";
+  std::ofstream(bad_jpeg, std::ios::binary).write(reinterpret_cast<const char*>(jpeg.data()),
+                                                  static_cast<std::streamsize>(jpeg.size()));
+  try {
+    fss::read_rgb_image(bad_jpeg);
+    ADD_FAILURE() << "accepted";
+  } catch (const fss::InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(bad_jpeg.string() + ": cannot read image (", 0), 0u) << e.what();
+  }
+  const auto bmp = std::filesystem::path(FSS_SOURCE_DIR) / "tests" / "data" / "images" / "fuzz-bmp-height.bmp";
+  try {
+    fss::read_photo_bgr(bmp);
+    ADD_FAILURE() << "accepted";
+  } catch (const fss::InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(bmp.string() + ": cannot read image", 0), 0u) << e.what();
+  }
+  // Good files still read: the same JPEG undamaged, through both readers.
+  ASSERT_TRUE(cv::imencode(".jpg", img, jpeg));
+  const auto good = dir / "good.jpg";
+  std::ofstream(good, std::ios::binary).write(reinterpret_cast<const char*>(jpeg.data()),
+                                              static_cast<std::streamsize>(jpeg.size()));
+  const fss::Image rgb = fss::read_rgb_image(good);
+  EXPECT_EQ(rgb.width, 8);
+  EXPECT_EQ(rgb.height, 6);
+  EXPECT_NEAR(rgb.pixels[0], 200, 6);  // R of BGR (40, 120, 200), within JPEG's error
+  EXPECT_NEAR(rgb.pixels[2], 40, 6);
+  EXPECT_EQ(fss::read_photo_bgr(good).cols, 8);
+  std::filesystem::remove_all(dir);
+}

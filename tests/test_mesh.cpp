@@ -266,6 +266,8 @@ TEST(MeshLoad, DataThatContradictsTheHeaderIsRefusedWithWhatIsWrong) {
       // Assimp's post-processing abort, with bytes left over after it.
       {"empty-face.ply", binary_triangle(0, 1, std::string(12, '\x81')), "face 0: expected 3 or more vertex indices, got 0"},
       {"binary-index.ply", binary_triangle(3, 5, ""), "face 0: vertex index 5 is out of range"},
+      {"twice.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nelement vertex 3\n"
+                    "property float y\nend_header\n", "element vertex is declared twice"},
       {"binary-tail.ply", binary_triangle(3, 1, "junk"), "4 bytes after the last declared element"},
   };
   for (const auto& c : cases) {

@@ -19,6 +19,7 @@
 #include <opencv2/videoio.hpp>
 #include <spdlog/spdlog.h>
 
+#include "ar/photo.h"
 #include "ar/video_io.h"
 #include "fss/ar/environment.h"
 #include "fss/ar/ar.h"
@@ -134,10 +135,7 @@ void check_ar_frame_size(const std::string& name, int w, int h) {
 ArResult run_image(const ArJob& job) {
   const ArOptions& ar = job.scene.ar;
   const std::string name = ar.image.string();
-  check_image_file_dimensions(ar.image);  // before OpenCV allocates what the header claims
-  cv::Mat bgr = cv::imread(name, cv::IMREAD_COLOR);
-  if (bgr.empty())
-    throw InputError(fmt::format("{}: cannot read image (missing, or not a JPEG/PNG/... photo)", name));
+  cv::Mat bgr = read_photo_bgr(ar.image);
   check_ar_frame_size(name, bgr.cols, bgr.rows);
   const Intrinsics k = intrinsics_for(ar, bgr.cols, bgr.rows);
   Tracker tracker(ar.target, k);

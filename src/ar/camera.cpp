@@ -1,6 +1,15 @@
 // Calibration files, default intrinsics, and the AR camera and scene made from a pose.
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <sstream>
 
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
@@ -13,28 +22,9 @@
 
 namespace fss {
 
-Intrinsics load_intrinsics(const std::filesystem::path& file) {
-  const std::string name = file.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw InputError(fmt::format("{}: calibration file not found", name));
-  // cv::FileStorage's parsers dereference null on some malformed text (an XML file with NUL
-  // bytes crashed it, found by fuzz/fuzz_calibration.cpp): a calibration is a small text
-  // file, so anything else is refused before OpenCV reads it.
-  {
-    constexpr std::uintmax_t kMaxCalibrationBytes = 1 << 20;
-    const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
-    if (ec || bytes > kMaxCalibrationBytes)
-      throw InputError(fmt::format("{}: {} bytes; a calibration file is text of at most {} bytes", name,
-                                   ec ? 0 : bytes, kMaxCalibrationBytes));
-    const std::string text = read_text_file(file);
-    for (std::size_t i = 0; i < text.size(); ++i) {
-      const auto c = static_cast<unsigned char>(text[i]);
-      if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7F)
-        throw InputError(fmt::format("{}: byte {} is control character 0x{:02x}; expected a text "
-                                     "calibration file (YAML/XML/JSON)", name, i, c));
-    }
-  }
+namespace {
+// The calibration's values, read by cv::FileStorage from a file already checked as text.
+Intrinsics read_calibration(const std::string& name) {
   cv::FileStorage fs;
   try {
     fs.open(name, cv::FileStorage::READ);
@@ -44,6 +34,17 @@ Intrinsics load_intrinsics(const std::filesystem::path& file) {
   }
   if (!fs.isOpened())
     throw InputError(fmt::format("{}: not an OpenCV calibration file (YAML/XML/JSON)", name));
+  // A matrix node's rows and cols are checked before OpenCV allocates what they claim (a
+  // fuzzed file asked for 48 GB).
+  for (const char* key : {"camera_matrix", "distortion_coefficients"}) {
+    const cv::FileNode n = fs[key];
+    if (!n.isMap()) continue;
+    const cv::FileNode rows = n["rows"], cols = n["cols"];
+    const double r = rows.isInt() || rows.isReal() ? rows.real() : -1, c = cols.isInt() || cols.isReal() ? cols.real() : -1;
+    if (!(r >= 1 && c >= 1 && r * c <= 16))
+      throw InputError(fmt::format("{}: {}: {} x {} values; expected 3 x 3 (camera_matrix) or at most "
+                                   "14 coefficients (distortion_coefficients)", name, key, r, c));
+  }
   cv::Mat K, D;
   try {
     fs["camera_matrix"] >> K;
@@ -91,6 +92,128 @@ Intrinsics load_intrinsics(const std::filesystem::path& file) {
   }
   k.source = name;
   return k;
+}
+
+// read_calibration with whatever OpenCV throws turned into InputError: it asserts on some
+// shapes of a valid-looking file (a root that is not a map) and its string handling throws
+// std::length_error on others (both found by fuzz/fuzz_calibration.cpp).
+Intrinsics read_calibration_checked(const std::string& name) {
+  try {
+    return read_calibration(name);
+  } catch (const InputError&) {
+    throw;
+  } catch (const cv::Exception& e) {
+    throw InputError(fmt::format("{}: not a usable OpenCV calibration file (YAML/XML/JSON): {}", name, e.err));
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("{}: not a usable OpenCV calibration file (YAML/XML/JSON): {}", name, e.what()));
+  }
+}
+
+// cv::FileStorage's XML parser dereferences null on some malformed files (found by
+// fuzz/fuzz_calibration.cpp; no check of the text keeps it safe), so the file is parsed in a
+// child process: a crash or a hang there is bad input here, never a crash of fss. The child
+// sends back the values, or the InputError's message, as one line of text.
+Intrinsics read_calibration_isolated(const std::string& name) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw RuntimeError(fmt::format("{}: cannot read: pipe failed", name));
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw RuntimeError(fmt::format("{}: cannot read: fork failed", name));
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::string out;
+    try {
+      const Intrinsics k = read_calibration_checked(name);
+      out = fmt::format("ok {:.17g} {:.17g} {:.17g} {:.17g} {} {} {}", k.fx, k.fy, k.cx, k.cy, k.width,
+                        k.height, k.distortion.size());
+      for (double d : k.distortion) out += fmt::format(" {:.17g}", d);
+    } catch (const std::exception& e) {
+      out = std::string("error ") + e.what();
+    }
+    for (std::size_t done = 0; done < out.size();) {
+      const ssize_t n = ::write(fds[1], out.data() + done, out.size() - done);
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  // A calibration parses in milliseconds; 10 s means OpenCV is stuck.
+  std::string reply;
+  bool timed_out = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    pollfd p{fds[0], POLLIN, 0};
+    const int r = left.count() > 0 ? ::poll(&p, 1, static_cast<int>(left.count())) : 0;
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) {
+      timed_out = true;
+      ::kill(pid, SIGKILL);
+      break;
+    }
+    char buf[4096];
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    reply.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out)
+    throw InputError(fmt::format("{}: OpenCV's calibration reader did not finish within 10 s; expected "
+                                 "an OpenCV calibration file (YAML/XML/JSON)", name));
+  if (WIFSIGNALED(status) || reply.empty())
+    throw InputError(fmt::format("{}: OpenCV's calibration reader failed on this file{}; expected an "
+                                 "OpenCV calibration file (YAML/XML/JSON)", name,
+                                 WIFSIGNALED(status) ? fmt::format(" (signal {})", WTERMSIG(status)) : ""));
+  if (reply.rfind("error ", 0) == 0) throw InputError(reply.substr(6));
+  std::istringstream in(reply);
+  std::string word;
+  Intrinsics k;
+  std::size_t n = 0;
+  in >> word >> k.fx >> k.fy >> k.cx >> k.cy >> k.width >> k.height >> n;
+  for (std::size_t i = 0; i < n && i < 16; ++i) {
+    double d = 0;
+    in >> d;
+    k.distortion.push_back(d);
+  }
+  if (word != "ok" || !in) throw RuntimeError(fmt::format("{}: cannot read: garbled reply from the reader", name));
+  k.source = name;
+  return k;
+}
+
+}  // namespace
+
+Intrinsics load_intrinsics(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InputError(fmt::format("{}: calibration file not found", name));
+  // cv::FileStorage's parsers dereference null on some malformed text (an XML file with NUL
+  // bytes crashed it, found by fuzz/fuzz_calibration.cpp): a calibration is a small text
+  // file, so anything else is refused before OpenCV reads it.
+  {
+    constexpr std::uintmax_t kMaxCalibrationBytes = 1 << 20;
+    const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
+    if (ec || bytes > kMaxCalibrationBytes)
+      throw InputError(fmt::format("{}: {} bytes; a calibration file is text of at most {} bytes", name,
+                                   ec ? 0 : bytes, kMaxCalibrationBytes));
+    const std::string text = read_text_file(file);
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      const auto c = static_cast<unsigned char>(text[i]);
+      if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c == 0x7F)
+        throw InputError(fmt::format("{}: byte {} is control character 0x{:02x}; expected a text "
+                                     "calibration file (YAML/XML/JSON)", name, i, c));
+    }
+  }
+  return read_calibration_isolated(name);
 }
 
 Intrinsics default_intrinsics(int width, int height) {

@@ -1,0 +1,1 @@
+<?xml ion="1.0"?>!<trmx typpppe_id="op›‘–‡ÝÁõé <
