@@ -139,6 +139,9 @@ void check_ply(const std::filesystem::path& file, std::istream& in) {
       std::string n;
       ls >> e.name >> n;
       if (!parse_count(n, e.count)) bad(file, fmt::format("element {}: expected a count, got '{}'", e.name, n));
+      // Two elements of one name confused Assimp's PLY reader into an assertion (a fuzz find).
+      for (const auto& other : elements)
+        if (other.name == e.name) bad(file, fmt::format("element {} is declared twice", e.name));
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) bad(file, "a property before any element");
