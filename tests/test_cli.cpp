@@ -141,7 +141,7 @@ TEST_F(Cli, BadInputIsExitTwoWithOneMessageAndNothingWritten) {
       {"render " + scene_.string(), "--output"},
       {"fis eval paper 1.5 0.2", "visibility"},
       {"fis eval " + path("bad.fll") + " 0.5 0.5", "bad.fll"},
-      {"fis eval paper nan 0.2", "visibility"},
+      {"fis eval paper nan 0.2", "values: expected a finite number, got nan"},
       {"fis eval " + colour + " 0.5 0.5 0.5", "three_inputs.fll: input variable 'colour' names no "
                                               "feature; known features: visibility, distance"},
       {"render " + path("colourfis.toml") + " -o " + out, "'colour' names no feature"},
@@ -152,8 +152,20 @@ TEST_F(Cli, BadInputIsExitTwoWithOneMessageAndNothingWritten) {
       {"fis fit " + scene_.string() + " --start " + path("three.fll") + " -o " + out,
        "fis fit fits systems of two inputs"},
       {"nosuchcommand", "subcommand"},
-      {"ar synth-video -o " + path("never.mp4") + " --fps inf", "--fps inf: expected a rate in (0, 1000]"},
+      {"ar synth-video -o " + path("never.mp4") + " --fps inf", "--fps: expected a finite number, got inf"},
+      {"ar synth-video -o " + path("never.mp4") + " --fps 5000", "--fps 5000: expected a rate in (0, 1000]"},
       {"ar synth-video -o " + path("never.mp4") + " --frames 0", "--frames 0: expected 1 to 100000"},
+      // Every number that sizes work has an upper bound; no option takes nan or inf.
+      {"bench --scale-counts nan -o " + path("b"), "expected a finite number, got nan"},
+      {"bench --scale-counts 1000 -o " + path("b"), "--scale-counts 1000: expected a factor in (0, 10]"},
+      {"bench --frames 1000000 -o " + path("b"), "--frames 1000000: expected 1 to 100000"},
+      {"bench --parts 5000 -o " + path("b"), "--parts 5000: expected 1 to 4096"},
+      {"eval " + scene_.string() + " --frames 1000000 -o " + path("e"), "--frames 1000000: expected 1 to 100000"},
+      {"eval " + scene_.string() + " --reference-samples 2000000000 -o " + path("e"), "expected 1 to 65536"},
+      {"fis fit " + scene_.string() + " --max-evals 1000000 -o " + out, "--max-evals 1000000: expected 1 to 100000"},
+      {"fis eval paper inf 0.2", "expected a finite number, got inf"},
+      {"light estimate " + path("missing.exr") + " --rotation nan", "expected a finite number, got nan"},
+      {"light estimate " + path("missing.exr") + " --count 100000", "--count 100000: expected 1 to 4096"},
   };
   for (const auto& c : cases) {
     Result r = run(c.args);
@@ -199,6 +211,30 @@ TEST_F(Cli, OutputThatIsAnInputOrAnotherOutputIsRefused) {
   EXPECT_NE(twice.output.find("--aov region " + path("y.png") + ": is also -o"), std::string::npos) << twice.output;
   EXPECT_FALSE(std::filesystem::exists(path("x.png")));
   EXPECT_FALSE(std::filesystem::exists(path("y.png")));
+  // The same rule in every command that writes: its outputs against what it reads.
+  const std::string env = std::string(FSS_SOURCE_DIR) + "/data/hdri/city.exr";
+  const struct {
+    std::string args, expect;
+  } others[] = {
+      {"ar synth-video -o " + path("v.mp4") + " --intrinsics-out " + path("v.mp4"), "--intrinsics-out " + path("v.mp4") + ": is also -o"},
+      {"fis plot " + path("p.fll") + " -o " + path("p.fll"), "is the fuzzy system this command reads"},
+      {"fis fit " + scene_.string() + " -o " + scene_.string(), "is the training scene this command reads"},
+      {"bench --models " + dir_.path().string() + " -o " + dir_.path().string(), "is the --models folder"},
+  };
+  std::ofstream(path("p.fll")) << test::slurp(std::string(FSS_SOURCE_DIR) + "/fis/paper.fll");
+  for (const auto& o : others) {
+    Result r = run(o.args);
+    EXPECT_EQ(r.code, 2) << o.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(o.expect), std::string::npos) << o.args << "\n" << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(path("v.mp4")));
+  EXPECT_EQ(test::slurp(path("p.fll")), test::slurp(std::string(FSS_SOURCE_DIR) + "/fis/paper.fll"));
+  if (std::filesystem::exists(env)) {
+    std::filesystem::copy_file(env, path("e.exr"));
+    Result r = run("light estimate " + path("e.exr") + " -o " + path("e.exr"));
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("is the panorama this command reads"), std::string::npos) << r.output;
+  }
 }
 
 // eval, fis fit and bench check their input before they create their folders.

@@ -21,6 +21,8 @@
 #include "fss/context.h"
 #include "fss/error.h"
 #include "fss/fuzzy.h"
+#include "fss/image.h"
+#include "fss/lights.h"
 #include "fss/outputs/outputs.h"
 #include "fss/renderer.h"
 #include "fss/scene.h"
@@ -160,11 +162,16 @@ std::string cpu_description() {
 BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
   if (o.width < 1 || o.height < 1)
     throw InputError(fmt::format("--width/--height {}x{}: expected positive sizes", o.width, o.height));
-  if (o.parts < 1) throw InputError(fmt::format("--parts {}: expected at least 1", o.parts));
-  if (o.frames < 1) throw InputError(fmt::format("--frames {}: expected at least 1", o.frames));
-  if (o.warmup < 0) throw InputError(fmt::format("--warmup {}: expected 0 or more", o.warmup));
-  if (!(o.scale_counts > 0.0))
-    throw InputError(fmt::format("--scale-counts {}: expected a positive factor", o.scale_counts));
+  check_image_dimensions("--width/--height", o.width, o.height);
+  if (o.parts < 1 || o.parts > kMaxLightParts)
+    throw InputError(fmt::format("--parts {}: expected 1 to {}", o.parts, kMaxLightParts));
+  if (o.frames < 1 || o.frames > 100000) throw InputError(fmt::format("--frames {}: expected 1 to 100000", o.frames));
+  if (o.warmup < 0 || o.warmup > 100000) throw InputError(fmt::format("--warmup {}: expected 0 to 100000", o.warmup));
+  // Up to 10x the paper's counts: 12.6M triangles for the largest model, about 0.5 GB.
+  if (!(o.scale_counts > 0.0 && o.scale_counts <= 10.0))
+    throw InputError(fmt::format("--scale-counts {}: expected a factor in (0, 10]", o.scale_counts));
+  if (!(o.shadow_map_size >= 1 && o.shadow_map_size <= kMaxShadowMapSize))
+    throw InputError(fmt::format("--shadow-map-size {}: expected 1 to {}", o.shadow_map_size, kMaxShadowMapSize));
   if (o.techniques.empty()) throw InputError("--techniques: expected at least one technique");
   for (const auto& t : o.techniques) {
     try {

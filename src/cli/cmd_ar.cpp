@@ -142,7 +142,7 @@ void add_ar_command(CLI::App& app) {
   synth->add_option("--intrinsics-out", std::get<1>(*s), "also write the camera as a calibration file");
   synth->add_option("--truth-out", std::get<2>(*s), "also write the true poses as JSON");
   synth->add_option("--frames", std::get<3>(*s).frames, "number of frames")->capture_default_str();
-  synth->add_option("--fps", std::get<3>(*s).fps, "frames per second")->capture_default_str();
+  synth->add_option("--fps", std::get<3>(*s).fps, "frames per second")->check(kFinite)->capture_default_str();
   synth->add_option("--still", std::get<3>(*s).still_frames, "first frames with a still camera")
       ->capture_default_str();
   synth->add_option("--hide-from", std::get<3>(*s).hide_from, "first frame with the board covered");

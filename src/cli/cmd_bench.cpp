@@ -54,6 +54,7 @@ void add_bench_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--scale-counts", a->options.scale_counts,
                   "multiply the paper's triangle counts (e.g. 0.01 for a smoke test)")
+      ->check(kFinite)
       ->capture_default_str();
   cmd->add_option("--shadow-map-size", a->options.shadow_map_size, "side of each shadow map, texels")
       ->capture_default_str();

@@ -44,6 +44,7 @@ void add_fis_commands(CLI::App& app) {
   eval->add_option("values", ea->values,
                    "one value in [0, 1] per input, in the order visibility, distance, then the "
                    "system's other features (docs/fuzzy-system.md)")
+      ->check(kFinite)
       ->required();
   eval->callback([ea] {
     FuzzySystem sys = load_system(ea->file);

@@ -14,6 +14,8 @@
 #include "fss/fuzzy.h"
 #include "fss/tools/eval.h"
 #include "fss/io.h"
+#include "fss/lights.h"
+#include "fss/scene.h"
 
 namespace fss::cli {
 namespace fs = std::filesystem;
@@ -51,8 +53,13 @@ void add_fis_fit_command(CLI::App& fis) {
   cmd->add_option("--cache", job->cache, "folder of cached references")->capture_default_str();
   cmd->callback([job] {
     check_output_path(job->output, "-o");
-    if (job->parts <= 0 || job->max_evals <= 0)
-      throw InputError("--parts and --max-evals: expected positive numbers");
+    if (job->parts <= 0 || job->parts > kMaxLightParts)
+      throw InputError(fmt::format("--parts {}: expected 1 to {}", job->parts, kMaxLightParts));
+    if (job->max_evals <= 0 || job->max_evals > 100000)
+      throw InputError(fmt::format("--max-evals {}: expected 1 to 100000", job->max_evals));
+    if (job->reference_samples < 0 || job->reference_samples > kMaxReferenceSamples)  // 0: the scene's
+      throw InputError(fmt::format("--reference-samples {}: expected 1 to {}", job->reference_samples,
+                                   kMaxReferenceSamples));
     // A shipped name or a file, as for the fis key.
     auto load_start = [&] {
       return job->start.empty()                  ? FuzzySystem::paper()

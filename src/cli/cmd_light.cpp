@@ -10,6 +10,7 @@
 #include "fss/ar/environment.h"
 #include "fss/error.h"
 #include "fss/io.h"
+#include "fss/lights.h"
 
 namespace fss::cli {
 
@@ -33,14 +34,14 @@ void add_light_commands(CLI::App& app) {
                   "parts n of each light written out (--samples: older name)")
       ->capture_default_str();
   cmd->add_option("--rotation", args->options.rotation_deg,
-                  "turn the panorama about +y, degrees")->capture_default_str();
+                  "turn the panorama about +y, degrees")->check(kFinite)->capture_default_str();
   cmd->callback([args] {
     const auto& o = args->options;
-    if (o.count < 1) throw InputError(fmt::format("--count {}: expected a positive number", o.count));
+    if (o.count < 1 || o.count > 4096) throw InputError(fmt::format("--count {}: expected 1 to 4096", o.count));
     if (o.levels < 0 || o.levels > 16)
       throw InputError(fmt::format("--levels {}: expected 0 to 16", o.levels));
-    if (o.parts < 1)
-      throw InputError(fmt::format("--parts/--samples {}: expected a positive number of parts", o.parts));
+    if (o.parts < 1 || o.parts > kMaxLightParts)
+      throw InputError(fmt::format("--parts/--samples {}: expected 1 to {} parts", o.parts, kMaxLightParts));
     if (!args->output.empty()) {
       check_output_path(args->output, "-o");
       check_outputs_apart({{"-o", args->output}}, {{"panorama", args->env}});

@@ -1,5 +1,6 @@
 #pragma once
 // The fss command line: one function per subcommand group, registered on the CLI11 app.
+#include <cmath>
 #include <functional>
 #include <string>
 
@@ -18,6 +19,20 @@ void add_bench_command(CLI::App& app);      // fss bench
 void add_fis_fit_command(CLI::App& fis);    // fss fis fit
 void add_ar_command(CLI::App& app);         // fss ar
 void add_light_commands(CLI::App& app);     // fss light estimate
+
+// For floating-point options: CLI11 reads "nan" and "inf" as numbers, which no option means.
+inline const CLI::Validator kFinite(
+    [](std::string& text) {
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(text, &used);
+        if (!std::isfinite(v)) return std::string("expected a finite number, got ") + text;
+      } catch (const std::exception&) {
+        // Not a number at all: CLI11's own conversion reports it.
+      }
+      return std::string();
+    },
+    "FINITE");
 
 // Where the git-ignored data/ folder is: $FSS_DATA_DIR, else <source>/data.
 std::string data_dir();

@@ -304,7 +304,13 @@ void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const 
 std::vector<EvalRow> run_eval(const EvalOptions& opt) {
   if (opt.scenes.empty()) throw InputError("eval: expected at least one scene");
   if (opt.techniques.empty()) throw InputError("eval: expected at least one technique");
-  if (opt.frames < 1) throw InputError(fmt::format("--frames {}: expected a positive number", opt.frames));
+  if (opt.frames < 1 || opt.frames > 100000)
+    throw InputError(fmt::format("--frames {}: expected 1 to 100000", opt.frames));
+  if (opt.warmup < 0 || opt.warmup > 100000)
+    throw InputError(fmt::format("--warmup {}: expected 0 to 100000", opt.warmup));
+  if (opt.reference_samples && (*opt.reference_samples < 1 || *opt.reference_samples > kMaxReferenceSamples))
+    throw InputError(fmt::format("--reference-samples {}: expected 1 to {}", *opt.reference_samples,
+                                 kMaxReferenceSamples));
   // Everything is checked before any (slow) work, and before anything is created.
   std::vector<TechniqueSpec> specs;
   for (auto& t : opt.techniques) specs.push_back(parse_technique_spec(t));
