@@ -41,6 +41,9 @@ EnvironmentMap load_environment(const std::filesystem::path& file) {
     throw InputError(fmt::format(
         "{}: cannot read environment map (expected an equirectangular .exr or .hdr)",
         file.string()));
+  // EXR and HDR headers are not read by the core's check above; OpenCV's own limit (2^30 pixels) held
+  // the decode, the documented one (fss/image.h) holds from here on.
+  check_image_dimensions(file.string(), img.cols, img.rows);
   if (img.cols < 2 * img.rows - 2 || img.cols > 2 * img.rows + 2)
     throw InputError(fmt::format(
         "{}: expected an equirectangular panorama twice as wide as high, got {}x{}",
