@@ -175,6 +175,18 @@ TEST_F(Cli, BadInputIsExitTwoWithOneMessageAndNothingWritten) {
   }
 }
 
+// An output name as long as the file system takes (255 bytes) is written: the temporary beside
+// it used to add ".PID.N.tmp" to it and fail with "File name too long".
+TEST_F(Cli, LongestOutputNameIsWritten) {
+  const std::string name = std::string(251, 'a') + ".png";
+  Result r = run("render " + scene_.string() + " --technique hard -o " + path(name));
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(path(name)));
+  int dotted = 0;
+  for (auto& e : std::filesystem::directory_iterator(dir_.path())) dotted += e.path().filename().string()[0] == '.';
+  EXPECT_EQ(dotted, 0);
+}
+
 TEST_F(Cli, FailedRunNeverClobbersAnExistingOutput) {
   const std::string out = path("keep.png");
   std::ofstream(out) << "precious";
