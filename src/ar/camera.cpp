@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -124,6 +125,8 @@ Intrinsics read_calibration_isolated(const std::string& name) {
     throw RuntimeError(fmt::format("{}: cannot read: fork failed", name));
   }
   if (pid == 0) {
+    // The parent's interrupt handler removes the parent's temporaries; the child has none.
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);
     ::close(fds[0]);
     std::string out;
     try {
