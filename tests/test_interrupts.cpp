@@ -159,9 +159,10 @@ TEST(Interrupts, ArVideoExits129AndKeepsTheOldOutput) {
   EXPECT_TRUE(temporaries(dir.path()).empty());
 }
 
-// `fss eval` and `fss fis fit` spend their time on references: interrupted there, the old
-// results stay whole and no temporary is left (the reference cache may hold finished entries).
-TEST(Interrupts, EvalAndFitExitWithTheSignalsCode) {
+// `fss eval` and `fss fis fit` spend their time on references, `fss bench` on models and
+// frames: interrupted there, the old results stay whole and no temporary is left (the caches
+// may hold finished entries).
+TEST(Interrupts, EvalFitAndBenchExitWithTheSignalsCode) {
   TempDir dir("fss_int_eval");
   write(dir / "s.toml", kSlowScene);
   fs::create_directories(dir / "ev");
@@ -179,6 +180,17 @@ TEST(Interrupts, EvalAndFitExitWithTheSignalsCode) {
   e = interrupt_when(pid, SIGTERM, [] { return false; }, 1.5, dir / "log");
   EXPECT_EQ(e.code, 143) << slurp(dir / "log");
   EXPECT_FALSE(fs::exists(dir / "fit.fll"));
+  EXPECT_TRUE(temporaries(dir.path()).empty());
+
+  // fss bench, while it builds its models or times frames: no bench.csv, no temporary.
+  const fs::path meshes = fs::path(FSS_SOURCE_DIR) / "data" / "meshes";
+  if (!fs::exists(meshes / "bunny00.off")) GTEST_SKIP() << "CGAL's meshes are missing (run scripts/setup.sh)";
+  pid = spawn_fss({"bench", "--models", meshes.string(), "-o", (dir / "b").string(), "--scale-counts", "0.01",
+                   "--frames", "100000", "--width", "64", "--height", "36"},
+                  dir / "log");
+  e = interrupt_when(pid, SIGTERM, [] { return false; }, 3.0, dir / "log");
+  EXPECT_EQ(e.code, 143) << slurp(dir / "log");
+  EXPECT_FALSE(fs::exists(dir / "b" / "bench.csv"));
   EXPECT_TRUE(temporaries(dir.path()).empty());
 }
 
