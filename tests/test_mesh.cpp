@@ -305,3 +305,15 @@ TEST(MeshLoad, CgalMeshesLoadWhenPresent) {
   }
   if (!any) GTEST_SKIP() << "no CGAL meshes in " << dir;
 }
+
+// Coordinates near float's limit: the mesh's extent overflows float, and the crease grouping
+// used to compute a cell index that did not fit a long long (undefined behaviour under UBSan,
+// found by fuzz/fuzz_mesh.cpp). It loads, with unit normals.
+TEST(MeshLoad, CoordinatesNearFloatsLimitLoad) {
+  TempDir dir;
+  const fs::path file = dir.path() / "huge.obj";
+  write(file, "v -3e38 0 0\nv 3e38 0 0\nv 0 3e38 0\nv 0 0 3e38\nf 1 2 3\nf 1 2 4\n");
+  const fss::Mesh m = fss::load_mesh(file);
+  EXPECT_EQ(m.triangle_count(), 2u);
+  for (const auto& n : m.normals) EXPECT_NEAR(glm::length(n), 1.0f, 1e-3f);
+}

@@ -112,12 +112,15 @@ void generate_normals(Mesh& mesh, float crease_deg) {
   }
   // The corners at each position. Positions are compared on a grid of 1e-6 of the mesh's
   // extent: a seam written with rounding (a sphere's sin(2 pi) != 0) is still one position.
-  const float cell = std::max(1e-6f * glm::length(mesh.max_corner() - mesh.min_corner()),
-                              std::numeric_limits<float>::min());
+  // In double and from the lowest corner, so the cell index stays within about 2e6 whatever
+  // the coordinates (near float's limit the float extent overflowed and the index did not fit
+  // a long long: undefined behaviour, found by fuzz/fuzz_mesh.cpp).
+  const glm::dvec3 lo(mesh.min_corner()), hi(mesh.max_corner());
+  const double cell = std::max(1e-6 * glm::length(hi - lo), std::numeric_limits<double>::min());
   std::map<std::tuple<long long, long long, long long>, std::uint32_t> position_id;
   std::vector<std::uint32_t> corner_position(corners);
   for (std::size_t c = 0; c < corners; ++c) {
-    const glm::vec3 q = glm::round(mesh.positions[mesh.indices[c]] / cell);
+    const glm::dvec3 q = glm::round((glm::dvec3(mesh.positions[mesh.indices[c]]) - lo) / cell);
     corner_position[c] =
         position_id
             .try_emplace({static_cast<long long>(q.x), static_cast<long long>(q.y),
