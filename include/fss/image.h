@@ -22,14 +22,14 @@ inline constexpr int kMaxImageSide = 16384;
 inline constexpr long long kMaxImagePixels = 1LL << 27;
 // Throws InputError "NAME: image of W x H pixels exceeds ..." past those limits.
 void check_image_dimensions(const std::string& name, long long width, long long height);
-// The same check on a file's header when stb_image can read it (PNG, JPEG, HDR, ...); files
+// The same check on a file's header when the core can read it (PNG, JPEG); files
 // it cannot read are left to their reader.
 void check_image_file_dimensions(const std::filesystem::path& file);
 
 // A JPEG or PNG photograph as RGB8 (sRGB as stored). Throws InputError naming the file when it
 // cannot be read.
 Image read_rgb_image(const std::filesystem::path& file);
-// An image file's bytes (PNG, JPEG, or anything else stb_image decodes) as RGB8, as stored.
+// An image file's bytes (PNG or JPEG: docs/reliability.md says why no other) as RGB8, as stored.
 // Throws InputError starting with `name` when the bytes are not an image it can decode.
 Image decode_rgb_image(const void* bytes, std::size_t size, const std::string& name);
 
