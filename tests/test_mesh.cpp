@@ -268,6 +268,8 @@ TEST(MeshLoad, DataThatContradictsTheHeaderIsRefusedWithWhatIsWrong) {
       {"binary-index.ply", binary_triangle(3, 5, ""), "face 0: vertex index 5 is out of range"},
       {"twice.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nelement vertex 3\n"
                     "property float y\nend_header\n", "element vertex is declared twice"},
+      // Named as another format, read by Assimp's PLY reader all the same (a fuzz find).
+      {"ply-inside.gltf", "ply\nformat binary_little_endia\nelement vertex 3\nend_header\n", "unknown PLY format"},
       {"binary-tail.ply", binary_triangle(3, 1, "junk"), "4 bytes after the last declared element"},
   };
   for (const auto& c : cases) {

@@ -1,4 +1,5 @@
-// Checks that an OFF or PLY file holds what its header promises before Assimp reads it.
+// Checks that an OFF or PLY file (by name or by content) holds what its header promises
+// before Assimp reads it.
 // Assimp's OFF reader skips faces whose indices are out of range and its PLY reader accepts
 // files cut short (a truncated binary PLY made it read past the end), so a broken mesh came
 // out as a different, silently wrong one. Only the counts and indices are checked here;
@@ -266,14 +267,25 @@ void check_ply(const std::filesystem::path& file, std::istream& in) {
 }  // namespace
 
 void check_mesh_file(const std::filesystem::path& file) {
-  const std::string ext = lower(file.extension().string());
-  if (ext != ".off" && ext != ".ply") return;
   std::ifstream in(file, std::ios::binary);
   if (!in) return;  // Assimp reports a missing file in its own words
-  if (ext == ".off")
-    check_off(file, in);
-  else
+  // Assimp picks a reader by the content as well as the name (a PLY named .gltf went to its
+  // PLY reader and crashed it, a fuzz find), so the check goes by both.
+  char head[8] = {};
+  in.read(head, sizeof head);
+  const std::streamsize got = in.gcount();
+  in.clear();
+  in.seekg(0);
+  std::string first(head, static_cast<std::size_t>(got > 0 ? got : 0));
+  first = lower(first.substr(0, first.find_first_of(" \t\r\n")));
+  const std::string ext = lower(file.extension().string());
+  const bool ply = ext == ".ply" || first == "ply";
+  const bool off = !ply && (ext == ".off" || (first.size() >= 3 && first.size() <= 5 &&
+                                              first.substr(first.size() - 3) == "off"));
+  if (ply)
     check_ply(file, in);
+  else if (off)
+    check_off(file, in);
 }
 
 }  // namespace fss
