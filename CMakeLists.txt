@@ -59,6 +59,7 @@ find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 find_path(STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
 find_package(JPEG REQUIRED)
+find_package(PNG REQUIRED)
 # Outputs, AR and tools.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d aruco)
 find_package(embree 3 REQUIRED)
@@ -110,7 +111,7 @@ target_include_directories(fss_core PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(fss_core
   PUBLIC glm::glm
   PRIVATE PkgConfig::EPOXY PkgConfig::FUZZYLITE tomlplusplus::tomlplusplus OpenGL::EGL
-          assimp::assimp TBB::tbb spdlog::spdlog fmt::fmt Threads::Threads JPEG::JPEG)
+          assimp::assimp TBB::tbb spdlog::spdlog fmt::fmt Threads::Threads JPEG::JPEG PNG::PNG)
 
 fss_add_library(fss_outputs outputs DIRS outputs)
 target_link_libraries(fss_outputs PUBLIC fss_core PRIVATE opencv_core opencv_imgcodecs fmt::fmt)

@@ -10,7 +10,7 @@ pkgs=(
   # GL: loader, headless EGL, Mesa's llvmpipe for machines without a GPU, GLFW windows, GLM
   libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libgbm1 libglfw3-dev libglm-dev
   # fuzzy inference, meshes, images, vision
-  libfuzzylite-dev libassimp-dev libstb-dev libjpeg-dev libopencv-dev libopencv-contrib-dev
+  libfuzzylite-dev libassimp-dev libstb-dev libjpeg-dev libpng-dev libopencv-dev libopencv-contrib-dev
   # reference renderer, parallelism, simplification, fitting
   libembree-dev libtbb-dev libmeshoptimizer-dev libnlopt-cxx-dev
   # scene files, command line, logging, tests, benchmarks

@@ -24,9 +24,17 @@ std::string png_claiming(std::uint32_t w, std::uint32_t h) {
   auto be = [](std::uint32_t v) {
     return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
   };
-  // stb_image does not check chunk CRCs: zeros will do.
+  // libpng checks each chunk's CRC-32 (of its type and data), so the header is a valid one.
+  auto crc = [](const std::string& bytes) {
+    std::uint32_t c = 0xFFFFFFFFu;
+    for (unsigned char b : bytes) {
+      c ^= b;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xFFFFFFFFu;
+  };
   auto chunk = [&](const std::string& type, const std::string& data) {
-    return be(static_cast<std::uint32_t>(data.size())) + type + data + be(0);
+    return be(static_cast<std::uint32_t>(data.size())) + type + data + be(crc(type + data));
   };
   const std::string ihdr = be(w) + be(h) + std::string{8, 2, 0, 0, 0};
   return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + chunk("IDAT", std::string(16, '\0')) +
@@ -71,7 +79,7 @@ TEST(Limits, LightPartsPastTheLimitAreRefused) {
 // to more than 256: JPEG now goes through libjpeg-turbo, which refuses the table. OpenCV
 // asserted (cv::Exception, exit 1) on a BMP header claiming 2^31 rows: fss ar's photo reader
 // makes that bad input.
-TEST(FuzzFinds, BogusJpegHuffmanTableAndHugeBmpAreInputErrors) {
+TEST(FuzzFinds, BogusJpegHuffmanTableBadPngAndHugeBmpAreInputErrors) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("fss_fuzz_finds_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   cv::Mat img(6, 8, CV_8UC3, cv::Scalar(40, 120, 200));
@@ -93,6 +101,14 @@ TEST(FuzzFinds, BogusJpegHuffmanTableAndHugeBmpAreInputErrors) {
     ADD_FAILURE() << "accepted";
   } catch (const fss::InputError& e) {
     EXPECT_EQ(std::string(e.what()).rfind(bad_jpeg.string() + ": cannot read image (", 0), 0u) << e.what();
+  }
+  // stb_image's PNG decoder passed a null pointer to memcpy on this file; libpng refuses it.
+  const auto idat = std::filesystem::path(FSS_SOURCE_DIR) / "tests" / "data" / "images" / "fuzz-png-idat.png";
+  try {
+    fss::read_rgb_image(idat);
+    ADD_FAILURE() << "accepted";
+  } catch (const fss::InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(idat.string() + ": cannot read image (", 0), 0u) << e.what();
   }
   const auto bmp = std::filesystem::path(FSS_SOURCE_DIR) / "tests" / "data" / "images" / "fuzz-bmp-height.bmp";
   try {

@@ -1,12 +1,13 @@
 // Core image input and 8-bit PNG output, so that the renderer needs no image library beyond
-// these: JPEG through libjpeg-turbo (the field's decoder, fuzzed upstream), PNG in and out
-// through the stb single-file libraries (Debian's libstb-dev). stb_image is built for PNG
-// alone: its JPEG decoder indexes past a Huffman table on crafted files (found by
-// fuzz/fuzz_image.cpp, docs/reliability.md), and the other formats it reads are not needed.
+// these: JPEG through libjpeg-turbo and PNG through libpng (the field's decoders, both fuzzed
+// upstream), PNG out and resizing through the stb single-file libraries (Debian's libstb-dev).
+// stb_image is not used for input: the fuzzer found its JPEG decoder indexing past a Huffman
+// table and its PNG decoder passing a null pointer to memcpy (docs/reliability.md).
 #include "fss/image.h"
 
 #include <csetjmp>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -14,11 +15,8 @@
 
 #include <fmt/format.h>
 #include <jpeglib.h>
+#include <png.h>
 
-#define STB_IMAGE_IMPLEMENTATION
-#define STBI_FAILURE_USERMSG
-#define STBI_ONLY_PNG
-#include <stb/stb_image.h>
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
 #define STB_IMAGE_RESIZE_IMPLEMENTATION
@@ -100,6 +98,107 @@ std::string decode_jpeg(const std::string& name, const void* bytes, std::size_t 
   return {};
 }
 
+bool is_png(const void* bytes, std::size_t size) {
+  return size >= 8 && png_sig_cmp(static_cast<png_const_bytep>(bytes), 0, 8) == 0;
+}
+
+struct PngSource {
+  const unsigned char* data;
+  std::size_t size, at;
+};
+extern "C" void png_read_memory(png_structp png, png_bytep out, png_size_t n) {
+  auto* src = static_cast<PngSource*>(png_get_io_ptr(png));
+  if (src->size - src->at < n) png_error(png, "the file ends early");
+  std::memcpy(out, src->data + src->at, n);
+  src->at += n;
+}
+struct PngErrors {
+  char message[256];
+};
+extern "C" void png_fail(png_structp png, png_const_charp message) {
+  auto* e = static_cast<PngErrors*>(png_get_error_ptr(png));
+  std::snprintf(e->message, sizeof e->message, "%s", message);
+  png_longjmp(png, 1);
+}
+extern "C" void png_quiet(png_structp, png_const_charp) {}
+
+enum class PngWant { header, rgb8, grey };
+struct PngImage {
+  int width = 0, height = 0, channels = 0, bits = 0;
+  std::vector<std::uint8_t> bytes;  // rgb8: RGB8 rows; grey: 8-bit or native-endian 16-bit samples
+};
+
+// Decodes PNG bytes as stb_image did: RGB8 takes the high byte of 16-bit samples, expands
+// palettes and grey, drops alpha; grey keeps one channel's stored integers, 8 or 16 bits, and
+// refuses anything else. The size is checked against the limits before pixel memory is taken.
+// Returns an empty string on success, else libpng's or fss's message. Only plain data and
+// objects made before the setjmp live across it.
+std::string decode_png(const std::string& name, const void* bytes, std::size_t size, PngWant want, PngImage& out) {
+  PngSource src{static_cast<const unsigned char*>(bytes), size, 0};
+  PngErrors errors{};
+  std::vector<png_bytep> rows;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &errors, png_fail, png_quiet);
+  if (!png) return "out of memory";
+  png_infop info = png_create_info_struct(png);
+  bool too_big = false;
+  std::string refused;
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return "out of memory";
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return errors.message[0] ? std::string(errors.message) : std::string("not a PNG image");
+  }
+  png_set_read_fn(png, &src, png_read_memory);
+  // libpng's own limit (1000000 a side) stays; fss's, with its message, is checked below.
+  png_set_chunk_malloc_max(png, 64u << 20);  // text and ICC chunks: no photo needs more
+  png_read_info(png, info);
+  png_uint_32 w = 0, h = 0;
+  int depth = 0, colour = 0;
+  png_get_IHDR(png, info, &w, &h, &depth, &colour, nullptr, nullptr, nullptr);
+  out.width = static_cast<int>(w);
+  out.height = static_cast<int>(h);
+  out.bits = depth;
+  out.channels = png_get_channels(png, info);
+  too_big = w > static_cast<png_uint_32>(kMaxImageSide) || h > static_cast<png_uint_32>(kMaxImageSide) ||
+            static_cast<long long>(w) * h > kMaxImagePixels;
+  if (want == PngWant::grey && (colour != PNG_COLOR_TYPE_GRAY || png_get_valid(png, info, PNG_INFO_tRNS)))
+    refused = fmt::format("{}: expected a single-channel 8- or 16-bit depth or disparity image, got {} "
+                          "channel(s) of {}-bit samples", name, out.channels, depth);
+  if (too_big || want == PngWant::header || !refused.empty()) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    if (too_big) check_image_dimensions(name, out.width, out.height);  // throws, after libpng is done
+    if (!refused.empty()) throw InputError(refused);
+    return {};
+  }
+  if (want == PngWant::rgb8) {
+    if (colour == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+    if (colour == PNG_COLOR_TYPE_GRAY || colour == PNG_COLOR_TYPE_GRAY_ALPHA) {
+      if (depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+      png_set_gray_to_rgb(png);
+    }
+    if (depth == 16) png_set_strip_16(png);
+    png_set_strip_alpha(png);
+  } else {
+    if (depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+    if (depth == 16) png_set_swap(png);  // PNG stores big-endian samples
+  }
+  png_read_update_info(png, info);
+  const std::size_t stride = png_get_rowbytes(png, info);
+  const std::size_t expected = static_cast<std::size_t>(w) * (want == PngWant::rgb8 ? 3 : depth == 16 ? 2 : 1);
+  if (stride != expected) png_error(png, "unexpected row layout after conversion");
+  out.bytes.assign(stride * h, 0);
+  rows.resize(h);
+  for (png_uint_32 y = 0; y < h; ++y) rows[y] = out.bytes.data() + stride * y;
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  out.bits = want == PngWant::rgb8 ? 8 : (depth == 16 ? 16 : 8);
+  out.channels = want == PngWant::rgb8 ? 3 : 1;
+  return {};
+}
+
 // RGB8 from PNG or JPEG bytes; the reason in `why` when it fails.
 bool decode_rgb(const std::string& name, const void* bytes, std::size_t size, Image& img, std::string& why) {
   img = Image{};
@@ -108,22 +207,16 @@ bool decode_rgb(const std::string& name, const void* bytes, std::size_t size, Im
     why = decode_jpeg(name, bytes, size, img.width, img.height, &img.pixels);
     return why.empty();
   }
-  if (size > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
-    why = "too large";
+  if (!is_png(bytes, size)) {
+    why = "not a PNG or JPEG image";
     return false;
   }
-  const auto* b = static_cast<const stbi_uc*>(bytes);
-  int w = 0, h = 0, c = 0;
-  if (stbi_info_from_memory(b, static_cast<int>(size), &w, &h, &c)) check_image_dimensions(name, w, h);
-  std::uint8_t* data = stbi_load_from_memory(b, static_cast<int>(size), &w, &h, &c, 3);
-  if (!data) {
-    why = stbi_failure_reason() ? stbi_failure_reason() : "unknown format";
-    return false;
-  }
-  img.width = w;
-  img.height = h;
-  img.pixels.assign(data, data + static_cast<std::size_t>(w) * h * 3);
-  stbi_image_free(data);
+  PngImage png;
+  why = decode_png(name, bytes, size, PngWant::rgb8, png);
+  if (!why.empty()) return false;
+  img.width = png.width;
+  img.height = png.height;
+  img.pixels = std::move(png.bytes);
   return true;
 }
 }  // namespace
@@ -137,14 +230,13 @@ void check_image_dimensions(const std::string& name, long long width, long long 
 
 void check_image_file_dimensions(const std::filesystem::path& file) {
   const std::string bytes = read_bytes(file);
-  int w = 0, h = 0, c = 0;
+  int w = 0, h = 0;
   if (is_jpeg(bytes.data(), bytes.size())) {
     decode_jpeg(file.string(), bytes.data(), bytes.size(), w, h, nullptr);  // throws past the limit
-    return;
+  } else if (is_png(bytes.data(), bytes.size())) {
+    PngImage header;
+    decode_png(file.string(), bytes.data(), bytes.size(), PngWant::header, header);  // throws past the limit
   }
-  if (bytes.size() <= static_cast<std::size_t>(std::numeric_limits<int>::max()) &&
-      stbi_info_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), static_cast<int>(bytes.size()), &w, &h, &c))
-    check_image_dimensions(file.string(), w, h);
 }
 
 Image read_rgb_image(const std::filesystem::path& file) {
@@ -169,40 +261,41 @@ Image decode_rgb_image(const void* bytes, std::size_t size, const std::string& n
 GreyImage read_grey_image(const std::filesystem::path& file) {
   check_file(file, "depth image");
   const std::string name = file.string();
-  int w = 0, h = 0, c = 0;
-  if (!stbi_info(name.c_str(), &w, &h, &c))
+  const std::string bytes = read_bytes(file);
+  if (!is_png(bytes.data(), bytes.size()))
     throw InputError(fmt::format("{}: cannot read depth image (expected an 8- or 16-bit PNG)", name));
-  check_image_dimensions(name, w, h);
-  const bool sixteen = stbi_is_16_bit(name.c_str()) != 0;
-  if (c != 1)
-    throw InputError(fmt::format(
-        "{}: expected a single-channel 8- or 16-bit depth or disparity image, got {} channel(s) "
-        "of {}-bit samples", name, c, sixteen ? 16 : 8));
+  PngImage png;
+  const std::string why = decode_png(name, bytes.data(), bytes.size(), PngWant::grey, png);
+  if (!why.empty()) throw InputError(fmt::format("{}: cannot read depth image ({})", name, why));
   GreyImage img;
-  img.bits = sixteen ? 16 : 8;
-  const std::size_t n = static_cast<std::size_t>(w) * h;
-  if (sixteen) {
-    std::uint16_t* d = stbi_load_16(name.c_str(), &w, &h, &c, 1);
-    if (!d) throw InputError(fmt::format("{}: cannot read depth image ({})", name, stbi_failure_reason()));
-    img.values.assign(d, d + n);
-    stbi_image_free(d);
+  img.width = png.width;
+  img.height = png.height;
+  img.bits = png.bits;
+  const std::size_t n = static_cast<std::size_t>(png.width) * png.height;
+  img.values.resize(n);
+  if (png.bits == 16) {
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint16_t v;
+      std::memcpy(&v, png.bytes.data() + 2 * i, 2);
+      img.values[i] = v;
+    }
   } else {
-    std::uint8_t* d = stbi_load(name.c_str(), &w, &h, &c, 1);
-    if (!d) throw InputError(fmt::format("{}: cannot read depth image ({})", name, stbi_failure_reason()));
-    img.values.assign(d, d + n);
-    stbi_image_free(d);
+    for (std::size_t i = 0; i < n; ++i) img.values[i] = png.bytes[i];
   }
-  img.width = w;
-  img.height = h;
   return img;
 }
 
 void image_size(const std::filesystem::path& file, int& width, int& height) {
   check_file(file, "depth image");
-  int c = 0;
-  if (!stbi_info(file.string().c_str(), &width, &height, &c))
-    throw InputError(fmt::format("{}: cannot read depth image (expected an 8- or 16-bit PNG)",
-                                 file.string()));
+  const std::string bytes = read_bytes(file);
+  PngImage header;
+  std::string why = is_png(bytes.data(), bytes.size())
+                        ? decode_png(file.string(), bytes.data(), bytes.size(), PngWant::header, header)
+                        : std::string("not a PNG");
+  if (!why.empty())
+    throw InputError(fmt::format("{}: cannot read depth image (expected an 8- or 16-bit PNG)", file.string()));
+  width = header.width;
+  height = header.height;
 }
 
 Image resize_rgb(const Image& image, int width, int height) {
