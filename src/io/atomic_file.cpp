@@ -1,3 +1,4 @@
+#include <pthread.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -147,6 +148,16 @@ void OutputBatch::commit() {
   }
   auto held = std::move(held_);
   held_.clear();
+  // The renames are not interrupted: a signal now waits until every output has landed, so
+  // a command's outputs change all together or (before this point) not at all.
+  sigset_t block, previous;
+  sigemptyset(&block);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&block, sig);
+  pthread_sigmask(SIG_BLOCK, &block, &previous);
+  struct Restore {
+    sigset_t* mask;
+    ~Restore() { pthread_sigmask(SIG_SETMASK, mask, nullptr); }
+  } restore{&previous};
   for (std::size_t i = 0; i < held.size(); ++i) {
     try {
       rename_into_place(held[i].first, held[i].second);
