@@ -77,8 +77,8 @@ TEST(Limits, LightPartsPastTheLimitAreRefused) {
 // What fuzz/fuzz_image.cpp found (docs/reliability.md), kept as regressions. stb_image's JPEG
 // decoder indexed past its 257-entry Huffman size table when a DHT segment's 16 counts add up
 // to more than 256: JPEG now goes through libjpeg-turbo, which refuses the table. OpenCV
-// asserted (cv::Exception, exit 1) on a BMP header claiming 2^31 rows: fss ar's photo reader
-// makes that bad input.
+// asserted (cv::Exception, exit 1) on a BMP header claiming 2^31 rows, and cv::imread spun in
+// GDCM's DICOM reader on another file: fss ar's photos are now JPEG or PNG, read by the core.
 TEST(FuzzFinds, BogusJpegHuffmanTableBadPngAndHugeBmpAreInputErrors) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("fss_fuzz_finds_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
@@ -115,7 +115,8 @@ TEST(FuzzFinds, BogusJpegHuffmanTableBadPngAndHugeBmpAreInputErrors) {
     fss::read_photo_bgr(bmp);
     ADD_FAILURE() << "accepted";
   } catch (const fss::InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(bmp.string() + ": cannot read image", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(bmp.string() + ": cannot read image (not a PNG or JPEG image", 0), 0u)
+        << e.what();
   }
   // Good files still read: the same JPEG undamaged, through both readers.
   ASSERT_TRUE(cv::imencode(".jpg", img, jpeg));

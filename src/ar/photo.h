@@ -1,14 +1,14 @@
 #pragma once
-// A photo as fss ar reads it (any format OpenCV decodes), with the size limits of fss/image.h
-// checked from the header first where the core can read it (PNG, JPEG).
+// A photo as fss ar reads it: JPEG or PNG through the core's decoders (libjpeg-turbo,
+// libpng), never through cv::imread, which tries every decoder OpenCV was built with (GDCM's
+// DICOM reader spun on a fuzzed file) and asserts on implausible headers.
 #include <filesystem>
 
 #include <opencv2/core.hpp>
 
 namespace fss {
 
-// BGR8. Throws InputError naming the file when it is missing, too large, or not an image;
-// OpenCV's own size assertion (formats the core cannot pre-check) becomes InputError too.
+// BGR8. Throws InputError naming the file when it is missing, too large, or not a JPEG or PNG.
 cv::Mat read_photo_bgr(const std::filesystem::path& file);
 
 }  // namespace fss
