@@ -9,8 +9,6 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <iterator>
-#include <limits>
 #include <string>
 
 #include <fmt/format.h>
@@ -34,10 +32,10 @@ void check_file(const std::filesystem::path& file, const char* what) {
     throw InputError(fmt::format("{}: {} not found", file.string(), what));
 }
 
-std::string read_bytes(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open file", file.string()));
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+// The limits of fss/image.h, as a test; check_image_dimensions throws with the message.
+bool within_image_limits(long long width, long long height) {
+  return width >= 1 && height >= 1 && width <= kMaxImageSide && height <= kMaxImageSide &&
+         width * height <= kMaxImagePixels;
 }
 
 bool is_jpeg(const void* bytes, std::size_t size) {
@@ -79,8 +77,7 @@ std::string decode_jpeg(const std::string& name, const void* bytes, std::size_t 
   jpeg_read_header(&cinfo, TRUE);
   w = static_cast<int>(cinfo.image_width);
   h = static_cast<int>(cinfo.image_height);
-  too_big = w < 1 || h < 1 || w > kMaxImageSide || h > kMaxImageSide ||
-            static_cast<long long>(w) * h > kMaxImagePixels;
+  too_big = !within_image_limits(w, h);
   if (too_big || !pixels) {
     jpeg_destroy_decompress(&cinfo);
     if (too_big) check_image_dimensions(name, w, h);  // throws, after libjpeg is done
@@ -161,8 +158,7 @@ std::string decode_png(const std::string& name, const void* bytes, std::size_t s
   out.height = static_cast<int>(h);
   out.bits = depth;
   out.channels = png_get_channels(png, info);
-  too_big = w > static_cast<png_uint_32>(kMaxImageSide) || h > static_cast<png_uint_32>(kMaxImageSide) ||
-            static_cast<long long>(w) * h > kMaxImagePixels;
+  too_big = !within_image_limits(w, h);
   if (want == PngWant::grey && (colour != PNG_COLOR_TYPE_GRAY || png_get_valid(png, info, PNG_INFO_tRNS)))
     refused = fmt::format("{}: expected a single-channel 8- or 16-bit depth or disparity image, got {} "
                           "channel(s) of {}-bit samples", name, out.channels, depth);
@@ -222,14 +218,17 @@ bool decode_rgb(const std::string& name, const void* bytes, std::size_t size, Im
 }  // namespace
 
 void check_image_dimensions(const std::string& name, long long width, long long height) {
-  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide ||
-      width * height > kMaxImagePixels)
+  if (!within_image_limits(width, height))
     throw InputError(fmt::format("{}: image of {} x {} pixels exceeds the limit of {} pixels a side "
                                  "and {} in all", name, width, height, kMaxImageSide, kMaxImagePixels));
 }
 
 void check_image_file_dimensions(const std::filesystem::path& file) {
-  const std::string bytes = read_bytes(file);
+  // Only a JPEG or PNG is read whole (a panorama in another format is left to its reader).
+  char signature[8] = {};
+  std::ifstream(file, std::ios::binary).read(signature, sizeof signature);
+  if (!is_jpeg(signature, sizeof signature) && !is_png(signature, sizeof signature)) return;
+  const std::string bytes = read_text_file(file);
   int w = 0, h = 0;
   if (is_jpeg(bytes.data(), bytes.size())) {
     decode_jpeg(file.string(), bytes.data(), bytes.size(), w, h, nullptr);  // throws past the limit
@@ -241,7 +240,7 @@ void check_image_file_dimensions(const std::filesystem::path& file) {
 
 Image read_rgb_image(const std::filesystem::path& file) {
   check_file(file, "image");
-  const std::string bytes = read_bytes(file);
+  const std::string bytes = read_text_file(file);
   Image img;
   std::string why;
   if (!decode_rgb(file.string(), bytes.data(), bytes.size(), img, why))
@@ -261,7 +260,7 @@ Image decode_rgb_image(const void* bytes, std::size_t size, const std::string& n
 GreyImage read_grey_image(const std::filesystem::path& file) {
   check_file(file, "depth image");
   const std::string name = file.string();
-  const std::string bytes = read_bytes(file);
+  const std::string bytes = read_text_file(file);
   if (!is_png(bytes.data(), bytes.size()))
     throw InputError(fmt::format("{}: cannot read depth image (expected an 8- or 16-bit PNG)", name));
   PngImage png;
@@ -287,7 +286,7 @@ GreyImage read_grey_image(const std::filesystem::path& file) {
 
 void image_size(const std::filesystem::path& file, int& width, int& height) {
   check_file(file, "depth image");
-  const std::string bytes = read_bytes(file);
+  const std::string bytes = read_text_file(file);
   PngImage header;
   std::string why = is_png(bytes.data(), bytes.size())
                         ? decode_png(file.string(), bytes.data(), bytes.size(), PngWant::header, header)
