@@ -4,7 +4,11 @@
 // AR layer's hook) an [environment]'s lights, once. The GPU renderer (fss::Renderer) and the
 // ray-traced reference (fss/tools/reference.h) both consume a PreparedScene, so they cannot
 // prepare the same file differently.
+#include <filesystem>
 #include <functional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "fss/image.h"
 #include "fss/mesh.h"
@@ -32,5 +36,10 @@ struct PrepareOptions {
 
 // Throws InputError for unreadable meshes, photographs or depth images, naming the file.
 PreparedScene prepare_scene(const Scene& scene, const PrepareOptions& options = {});
+
+// Every file that preparing and rendering the scene reads, with its role ("scene file",
+// "mesh", "fuzzy system", ...; `[ar]`'s photo, video and intrinsics too), for commands to
+// check their outputs against (fss::check_outputs_apart). Unset ones are empty paths.
+std::vector<std::pair<std::string, std::filesystem::path>> scene_input_files(const Scene& scene);
 
 }  // namespace fss

@@ -13,7 +13,7 @@
 #include "fss/ar/ar.h"
 #include "fss/ar/synthetic.h"
 #include "fss/error.h"
-#include "fss/fuzzy.h"
+#include "fss/prepare.h"
 #include "fss/outputs/outputs.h"
 
 namespace fss::cli {
@@ -85,15 +85,7 @@ void run(const ArArgs& a) {
   if (!video && !ar.image.empty()) check_output_name("-o", a.output, OutputKind::Composite);
 
   // An output that is an input or another output would be lost: refused before any work.
-  {
-    std::vector<std::pair<std::string, fs::path>> inputs{
-        {"scene file", job.scene.file}, {"photo", ar.image}, {"video", ar.video},
-        {"intrinsics file", ar.intrinsics}, {"environment image", job.scene.environment.image},
-        {"background image", job.scene.background.image}, {"depth image", job.scene.receiver.depth}};
-    for (const auto& o : job.scene.objects) inputs.emplace_back("mesh", o.mesh);
-    inputs.emplace_back("fuzzy system", FuzzyTechniqueOptions::read(job.scene.render.technique_options).fis);
-    check_outputs_apart({{"-o", a.output}, {"--pose-out", a.pose_out}}, inputs);
-  }
+  check_outputs_apart({{"-o", a.output}, {"--pose-out", a.pose_out}}, scene_input_files(job.scene));
 
   const bool tty = ::isatty(STDERR_FILENO);
   if (tty) job.progress = draw_progress;

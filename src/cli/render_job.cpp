@@ -12,6 +12,7 @@
 #include "fss/context.h"
 #include "fss/error.h"
 #include "fss/fuzzy.h"
+#include "fss/prepare.h"
 #include "fss/io.h"
 #include "fss/outputs/outputs.h"
 #include "fss/tools/reference.h"
@@ -57,13 +58,7 @@ void run_render_job(const RenderJob& job) {
   {
     std::vector<std::pair<std::string, std::filesystem::path>> outputs{{"-o", job.output}};
     for (const auto& [name, file] : job.aovs) outputs.emplace_back("--aov " + name, file);
-    std::vector<std::pair<std::string, std::filesystem::path>> inputs{
-        {"scene file", scene.file}, {"background image", scene.background.image},
-        {"environment image", scene.environment.image}, {"depth image", scene.receiver.depth}};
-    for (const auto& o : scene.objects) inputs.emplace_back("mesh", o.mesh);
-    // The file as the technique resolves it (relative to the scene), empty for a shipped name.
-    inputs.emplace_back("fuzzy system", FuzzyTechniqueOptions::read(scene.render.technique_options).fis);
-    check_outputs_apart(outputs, inputs);
+    check_outputs_apart(outputs, scene_input_files(scene));
   }
 
   if (scene.render.technique == "reference") {

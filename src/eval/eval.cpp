@@ -19,6 +19,7 @@
 #include "fss/context.h"
 #include "fss/error.h"
 #include "fss/fuzzy.h"
+#include "fss/prepare.h"
 #include "fss/outputs/outputs.h"
 #include "fss/io.h"
 #include "tools/gnuplot.h"
@@ -326,11 +327,7 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
     std::vector<std::pair<std::string, fs::path>> inputs;
     for (auto& scene : scenes) {
       const std::string name = scene.file.stem().string();
-      inputs.emplace_back("scene file", scene.file);
-      for (const auto& o : scene.objects) inputs.emplace_back("mesh", o.mesh);
-      inputs.emplace_back("background image", scene.background.image);
-      inputs.emplace_back("environment image", scene.environment.image);
-      inputs.emplace_back("depth image", scene.receiver.depth);
+      for (auto& input : scene_input_files(scene)) inputs.push_back(std::move(input));
       outputs.emplace_back("plot", opt.out / fmt::format("{}-quality-time.png", name));
       for (auto& spec : specs)
         outputs.emplace_back("error map", opt.out / fmt::format("{}-{}-error.png", name, safe_name(spec.label)));

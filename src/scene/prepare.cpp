@@ -7,6 +7,7 @@
 
 #include "fss/depth_receiver.h"
 #include "fss/error.h"
+#include "fss/fuzzy.h"
 
 namespace fss {
 
@@ -45,6 +46,21 @@ PreparedScene prepare_scene(const Scene& scene, const PrepareOptions& options) {
   if (p.background.width != W || p.background.height != H)
     p.background = resize_rgb(p.background, W, H);
   return p;
+}
+
+std::vector<std::pair<std::string, std::filesystem::path>> scene_input_files(const Scene& scene) {
+  std::vector<std::pair<std::string, std::filesystem::path>> files{
+      {"scene file", scene.file},
+      {"background image", scene.background.image},
+      {"environment image", scene.environment.image},
+      {"depth image", scene.receiver.depth},
+      {"photo", scene.ar.image},
+      {"video", scene.ar.video},
+      {"intrinsics file", scene.ar.intrinsics}};
+  for (const auto& o : scene.objects) files.emplace_back("mesh", o.mesh);
+  // The file as the technique resolves it (relative to the scene), empty for a shipped name.
+  files.emplace_back("fuzzy system", FuzzyTechniqueOptions::read(scene.render.technique_options).fis);
+  return files;
 }
 
 }  // namespace fss
