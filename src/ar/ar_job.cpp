@@ -122,9 +122,6 @@ void write_pose_json(const std::filesystem::path& path, const std::string& input
 // Tracking needs a photo of some size (OpenCV's detectors assert on a 1x1 image), and the
 // renderer one within the image limits (fss/image.h).
 constexpr int kMinArSide = 32;
-// The longest video fss ar reads (about 55 minutes at 30 fps); its poses are kept in memory
-// for --pose-out. The same bound as fss ar synth-video --frames.
-constexpr long kMaxVideoFrames = 100000;
 void check_ar_frame_size(const std::string& name, int w, int h) {
   if (w < kMinArSide || h < kMinArSide)
     throw InputError(fmt::format("{}: {}x{} pixels; expected at least {}x{} to track a board in", name, w,

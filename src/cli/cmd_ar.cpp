@@ -142,8 +142,8 @@ void add_ar_command(CLI::App& app) {
   synth->callback([s] {
     auto& [out, calib, truth, opt] = *s;
     // Bounded before anything is written: an infinite rate made the writer spin.
-    if (opt.frames < 1 || opt.frames > 100000)
-      throw InputError(fmt::format("--frames {}: expected 1 to 100000", opt.frames));
+    if (opt.frames < 1 || opt.frames > kMaxVideoFrames)
+      throw InputError(fmt::format("--frames {}: expected 1 to {}", opt.frames, kMaxVideoFrames));
     if (!(opt.fps > 0.0 && opt.fps <= 1000.0))
       throw InputError(fmt::format("--fps {}: expected a rate in (0, 1000] frames per second", opt.fps));
     if (opt.still_frames < 0)

@@ -109,6 +109,11 @@ Camera ar_camera(const Camera& base, const Intrinsics& k, const glm::dvec3& rvec
 // target's plane with `ar.margin` around the target.
 Scene ar_scene(const Scene& scene, const Intrinsics& k, int width, int height);
 
+// The longest video fss ar reads or writes (about 55 minutes at 30 fps): `fss ar --video`
+// keeps every frame's pose in memory for --pose-out; `fss ar synth-video --frames` is bounded
+// by it too (docs/reliability.md).
+inline constexpr long kMaxVideoFrames = 100000;
+
 // What `fss ar` runs.
 struct ArJob {
   Scene scene;                         // with scene.ar filled (flags already applied)
