@@ -63,8 +63,9 @@ class OutputBatch {
 // removes the temporaries, so that it cannot write one after; 0 when none runs.
 void set_interrupt_child(int pid) noexcept;
 
-// SIGINT, SIGTERM and SIGHUP stop the helper program, remove every registered temporary, print one line and exit with
-// 128 + the signal number (130, 143, 129); nothing is committed. Called once by main().
+// SIGINT, SIGTERM and SIGHUP stop the helper program, remove every registered temporary,
+// print one line and exit with 128 + the signal number (130, 143, 129); nothing is committed.
+// Called once by main().
 void install_interrupt_cleanup();
 
 // Whole file as text; throws InputError naming the path when it cannot be read.

@@ -1,6 +1,5 @@
 // Calibration files, default intrinsics, and the AR camera and scene made from a pose.
 #include <poll.h>
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -95,21 +94,6 @@ Intrinsics read_calibration(const std::string& name) {
   return k;
 }
 
-// read_calibration with whatever OpenCV throws turned into InputError: it asserts on some
-// shapes of a valid-looking file (a root that is not a map) and its string handling throws
-// std::length_error on others (both found by fuzz/fuzz_calibration.cpp).
-Intrinsics read_calibration_checked(const std::string& name) {
-  try {
-    return read_calibration(name);
-  } catch (const InputError&) {
-    throw;
-  } catch (const cv::Exception& e) {
-    throw InputError(fmt::format("{}: not a usable OpenCV calibration file (YAML/XML/JSON): {}", name, e.err));
-  } catch (const std::exception& e) {
-    throw InputError(fmt::format("{}: not a usable OpenCV calibration file (YAML/XML/JSON): {}", name, e.what()));
-  }
-}
-
 // cv::FileStorage's XML parser dereferences null on some malformed files (found by
 // fuzz/fuzz_calibration.cpp; no check of the text keeps it safe), so the file is parsed in a
 // child process: a crash or a hang there is bad input here, never a crash of fss. The child
@@ -128,14 +112,22 @@ Intrinsics read_calibration_isolated(const std::string& name) {
     // The parent's interrupt handler removes the parent's temporaries; the child has none.
     for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);
     ::close(fds[0]);
+    // Whatever OpenCV throws is the file's fault too: it asserts on some shapes of a
+    // valid-looking file (a root that is not a map) and its string handling throws
+    // std::length_error on others (both found by fuzz/fuzz_calibration.cpp).
+    const std::string usable = name + ": not a usable OpenCV calibration file (YAML/XML/JSON): ";
     std::string out;
     try {
-      const Intrinsics k = read_calibration_checked(name);
+      const Intrinsics k = read_calibration(name);
       out = fmt::format("ok {:.17g} {:.17g} {:.17g} {:.17g} {} {} {}", k.fx, k.fy, k.cx, k.cy, k.width,
                         k.height, k.distortion.size());
       for (double d : k.distortion) out += fmt::format(" {:.17g}", d);
-    } catch (const std::exception& e) {
+    } catch (const InputError& e) {
       out = std::string("error ") + e.what();
+    } catch (const cv::Exception& e) {
+      out = "error " + usable + e.err;
+    } catch (const std::exception& e) {
+      out = "error " + usable + e.what();
     }
     for (std::size_t done = 0; done < out.size();) {
       const ssize_t n = ::write(fds[1], out.data() + done, out.size() - done);

@@ -237,7 +237,6 @@ void plot_fuzzy_system(const FuzzySystem& system, const std::filesystem::path& p
   gp += "\nunset multiplot\nset output\n";
   write_text(dir / "plot.gp", gp);
 
-  // The scratch folder is under /tmp, so its errors file is not registered on its own.
   std::string failure = run_gnuplot(dir / "plot.gp", dir / "gnuplot.err");
   std::error_code ec;
   if (failure.empty() && (std::filesystem::file_size(tmp_png, ec) == 0 || ec))
