@@ -93,36 +93,32 @@ TEST(FuzzFinds, BogusJpegHuffmanTableBadPngAndHugeBmpAreInputErrors) {
     }
   ASSERT_GT(dht, 0u) << "no DHT segment in OpenCV's JPEG";
   for (int k = 0; k < 16; ++k) jpeg[dht + 5 + static_cast<std::size_t>(k)] = 0xFF;  // 16 x 255 codes
+  auto write_bytes = [](const std::filesystem::path& f, const std::vector<unsigned char>& bytes) {
+    std::ofstream(f, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
+                                             static_cast<std::streamsize>(bytes.size()));
+  };
+  // `read` refuses `file` with one InputError that starts with the file and then `expect`.
+  auto refused = [](const auto& read, const std::filesystem::path& file, const std::string& expect) {
+    try {
+      read(file);
+      ADD_FAILURE() << file << " accepted";
+    } catch (const fss::InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(file.string() + expect, 0), 0u) << e.what();
+    }
+  };
+  auto rgb_reader = [](const std::filesystem::path& f) { fss::read_rgb_image(f); };
   const auto bad_jpeg = dir / "huffman.jpg";
-  std::ofstream(bad_jpeg, std::ios::binary).write(reinterpret_cast<const char*>(jpeg.data()),
-                                                  static_cast<std::streamsize>(jpeg.size()));
-  try {
-    fss::read_rgb_image(bad_jpeg);
-    ADD_FAILURE() << "accepted";
-  } catch (const fss::InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(bad_jpeg.string() + ": cannot read image (", 0), 0u) << e.what();
-  }
+  write_bytes(bad_jpeg, jpeg);
+  refused(rgb_reader, bad_jpeg, ": cannot read image (");
   // stb_image's PNG decoder passed a null pointer to memcpy on this file; libpng refuses it.
-  const auto idat = std::filesystem::path(FSS_SOURCE_DIR) / "tests" / "data" / "images" / "fuzz-png-idat.png";
-  try {
-    fss::read_rgb_image(idat);
-    ADD_FAILURE() << "accepted";
-  } catch (const fss::InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(idat.string() + ": cannot read image (", 0), 0u) << e.what();
-  }
-  const auto bmp = std::filesystem::path(FSS_SOURCE_DIR) / "tests" / "data" / "images" / "fuzz-bmp-height.bmp";
-  try {
-    fss::read_photo_bgr(bmp);
-    ADD_FAILURE() << "accepted";
-  } catch (const fss::InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(bmp.string() + ": cannot read image (not a PNG or JPEG image", 0), 0u)
-        << e.what();
-  }
+  const auto data = std::filesystem::path(FSS_SOURCE_DIR) / "tests" / "data" / "images";
+  refused(rgb_reader, data / "fuzz-png-idat.png", ": cannot read image (");
+  refused([](const std::filesystem::path& f) { fss::read_photo_bgr(f); }, data / "fuzz-bmp-height.bmp",
+          ": cannot read image (not a PNG or JPEG image");
   // Good files still read: the same JPEG undamaged, through both readers.
   ASSERT_TRUE(cv::imencode(".jpg", img, jpeg));
   const auto good = dir / "good.jpg";
-  std::ofstream(good, std::ios::binary).write(reinterpret_cast<const char*>(jpeg.data()),
-                                              static_cast<std::streamsize>(jpeg.size()));
+  write_bytes(good, jpeg);
   const fss::Image rgb = fss::read_rgb_image(good);
   EXPECT_EQ(rgb.width, 8);
   EXPECT_EQ(rgb.height, 6);

@@ -205,51 +205,69 @@ void check_ply(const std::filesystem::path& file, std::istream& in) {
   const bool big = format == "binary_big_endian";
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   std::uint64_t at = 0;
-  auto value = [&](const std::string& type, const char* what, std::uint64_t row) -> double {
-    const int n = ply_size(type);
+  // A scalar type as read here: its size and whether it is a float, a double, or a signed or
+  // unsigned integer. Resolved once per property, not per value (bench models have 1.26M faces).
+  struct Scalar {
+    int size;
+    char kind;  // 'f', 'd', 's', 'u'
+  };
+  auto scalar = [](const std::string& t) {
+    const int n = ply_size(t);
+    if (t == "float" || t == "float32") return Scalar{n, 'f'};
+    if (t == "double" || t == "float64") return Scalar{n, 'd'};
+    const bool is_signed = t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
+    return Scalar{n, is_signed ? 's' : 'u'};
+  };
+  auto skip = [&](std::uint64_t bytes, const std::string& what, std::uint64_t row) {
+    if (data.size() - at < bytes) bad(file, fmt::format("{} {}: the file ends inside it (cut short?)", what, row));
+    at += bytes;
+  };
+  auto value = [&](Scalar type, const std::string& what, std::uint64_t row) -> double {
+    const int n = type.size;
     if (data.size() - at < static_cast<std::uint64_t>(n))
       bad(file, fmt::format("{} {}: the file ends inside it (cut short?)", what, row));
     unsigned char b[8];
     for (int i = 0; i < n; ++i) b[i] = static_cast<unsigned char>(data[at + (big ? n - 1 - i : i)]);
     at += static_cast<std::uint64_t>(n);
-    const std::string t = type;
-    if (t == "float" || t == "float32") {
+    if (type.kind == 'f') {
       float f;
       std::memcpy(&f, b, 4);
       return f;
     }
-    if (t == "double" || t == "float64") {
+    if (type.kind == 'd') {
       double d;
       std::memcpy(&d, b, 8);
       return d;
     }
-    std::uint64_t u = 0;
+    std::uint64_t u = 0;  // integers are at most 4 bytes (ply_size)
     for (int i = n - 1; i >= 0; --i) u = (u << 8) | b[i];
-    const bool is_signed = t == "char" || t == "int8" || t == "short" || t == "int16" || t == "int" || t == "int32";
-    if (is_signed && (u >> (8 * n - 1)) & 1u) return static_cast<double>(static_cast<std::int64_t>(u) - (std::int64_t{1} << (8 * n)));
+    if (type.kind == 's' && (u >> (8 * n - 1)) & 1u)
+      return static_cast<double>(static_cast<std::int64_t>(u) - (std::int64_t{1} << (8 * n)));
     return static_cast<double>(u);
   };
   for (const auto& e : elements) {
     const bool face = e.name == "face";
+    std::vector<std::pair<Scalar, Scalar>> types;  // per property: list length, item (or value)
+    for (const auto& p : e.props) types.emplace_back(scalar(p.list ? p.count_type : p.type), scalar(p.type));
     for (std::uint64_t r = 0; r < e.count; ++r) {
       if (at == data.size())
         bad(file, fmt::format("the header declares {} {} elements, the file holds {} (cut short?)", e.count, e.name, r));
-      for (const auto& p : e.props) {
+      for (std::size_t q = 0; q < e.props.size(); ++q) {
+        const auto& p = e.props[q];
+        const auto& [length_type, item_type] = types[q];
         if (!p.list) {
-          at += static_cast<std::uint64_t>(ply_size(p.type));
-          if (at > data.size()) bad(file, fmt::format("{} {}: the file ends inside it (cut short?)", e.name, r));
+          skip(static_cast<std::uint64_t>(item_type.size), e.name, r);
           continue;
         }
-        const double k = value(p.count_type, e.name.c_str(), r);
+        const double k = value(length_type, e.name, r);
         if (!(k >= 0)) bad(file, fmt::format("{} {}: a negative length of {}", e.name, r, p.name));
         if (face && k < 3) bad(file, fmt::format("face {}: expected 3 or more vertex indices, got {}", r, k));
         if (!face) {
-          at += static_cast<std::uint64_t>(k) * static_cast<std::uint64_t>(ply_size(p.type));
-          if (at > data.size()) bad(file, fmt::format("{} {}: the file ends inside it (cut short?)", e.name, r));
+          skip(static_cast<std::uint64_t>(k) * static_cast<std::uint64_t>(item_type.size), e.name, r);
           continue;
         }
         for (std::uint64_t j = 0; j < static_cast<std::uint64_t>(k); ++j) {
-          const double idx = value(p.type, "face", r);
+          const double idx = value(item_type, e.name, r);
           if (!(idx >= 0 && idx < static_cast<double>(nv)))
             bad(file, fmt::format("face {}: vertex index {} is out of range (the file has {} vertices)", r, idx, nv));
         }

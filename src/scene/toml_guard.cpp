@@ -42,6 +42,13 @@ void check_toml_text(std::string_view text, std::string_view name) {
     throw InputError(fmt::format("{}:{}:{}: {}", name, line, i - line_start + 1, what));
   };
   auto starts = [&](std::size_t i, std::string_view s) { return text.substr(i, s.size()) == s; };
+  // Past a multi-line string's closing quotes: up to two quotes may precede the delimiter
+  // ("""a""""" ends after all five), and they are content.
+  auto past_quotes = [&](std::size_t i) {
+    const char q = text[i];
+    while (i < text.size() && text[i] == q) ++i;
+    return i;
+  };
   State state = State::normal;
   bool after_line_ending_backslash = false;  // in a multi-line basic string, before the next text
   std::size_t i = starts(0, "\xEF\xBB\xBF") ? 3 : 0;  // a byte-order mark, which toml++ skips
@@ -100,20 +107,15 @@ void check_toml_text(std::string_view text, std::string_view name) {
           }
           if (k == i + 1 && i + 1 < text.size() && static_cast<std::uint8_t>(text[i + 1]) < 0x80) ++i;
         } else if (starts(i, "\"\"\"")) {
-          // Up to two quotes may precede the closing delimiter ("""a"""""): they are content.
-          std::size_t k = i;
-          while (k < text.size() && text[k] == '"') ++k;
           state = State::normal;
-          i = k;
+          i = past_quotes(i);
           continue;
         }
         break;
       case State::ml_literal:
         if (starts(i, "'''")) {
-          std::size_t k = i;
-          while (k < text.size() && text[k] == '\'') ++k;
           state = State::normal;
-          i = k;
+          i = past_quotes(i);
           continue;
         }
         break;
