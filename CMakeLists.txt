@@ -60,10 +60,10 @@ find_package(Threads REQUIRED)
 find_path(STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
 find_package(JPEG REQUIRED)
 find_package(PNG REQUIRED)
+find_package(meshoptimizer REQUIRED)
 # Outputs, AR and tools.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d aruco)
 find_package(embree 3 REQUIRED)
-find_package(meshoptimizer REQUIRED)
 find_package(NLopt REQUIRED)
 
 configure_file(${FSS_ROOT}/cmake/version.h.in ${FSS_GENERATED}/include/fss/version.h @ONLY)
@@ -111,7 +111,8 @@ target_include_directories(fss_core PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(fss_core
   PUBLIC glm::glm
   PRIVATE PkgConfig::EPOXY PkgConfig::FUZZYLITE tomlplusplus::tomlplusplus OpenGL::EGL
-          assimp::assimp TBB::tbb spdlog::spdlog fmt::fmt Threads::Threads JPEG::JPEG PNG::PNG)
+          assimp::assimp TBB::tbb spdlog::spdlog fmt::fmt Threads::Threads JPEG::JPEG PNG::PNG
+          meshoptimizer::meshoptimizer)
 
 fss_add_library(fss_outputs outputs DIRS outputs)
 target_link_libraries(fss_outputs PUBLIC fss_core PRIVATE opencv_core opencv_imgcodecs fmt::fmt)

@@ -26,7 +26,7 @@ std::vector<std::string> wall_violations(const std::vector<fs::path>& files) {
   // Layers above the core, by public header folder or private source folder, and libraries
   // only those layers link.
   static const std::regex above(
-      R"(^\s*#\s*include\s*[<"]((fss/(ar|tools|outputs)/)|((ar|environment|outputs|reference|eval|fit|bench|tools|cli)/)|(opencv2/)|(embree3/)|(nlopt)|(meshoptimizer)|(CLI/)))");
+      R"(^\s*#\s*include\s*[<"]((fss/(ar|tools|outputs)/)|((ar|environment|outputs|reference|eval|fit|bench|tools|cli)/)|(opencv2/)|(embree3/)|(nlopt)|(CLI/)))");
   std::vector<std::string> out;
   for (const fs::path& f : files) {
     std::ifstream in(f);

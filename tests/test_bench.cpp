@@ -133,12 +133,12 @@ TEST(BenchCli, SmokeRunWritesOneRowPerModelAndTechnique) {
   std::string line;
   std::getline(csv, line);
   const auto header = split(line, ',');
-  ASSERT_EQ(header.size(), 17u) << line;
+  ASSERT_EQ(header.size(), 19u) << line;
   EXPECT_EQ(header[0], "model");
   std::vector<std::vector<std::string>> rows;
   while (std::getline(csv, line))
     if (!line.empty()) rows.push_back(split(line, ','));
-  ASSERT_EQ(rows.size(), 5u * 4u);
+  ASSERT_EQ(rows.size(), 5u * 4u * 2u);  // models x techniques x {rendered, reused}
   auto col = [&](const char* name) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
@@ -147,8 +147,9 @@ TEST(BenchCli, SmokeRunWritesOneRowPerModelAndTechnique) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto& r = rows[i];
     ASSERT_EQ(r.size(), header.size());
-    EXPECT_EQ(r[col("model")], models[i / 4]);
-    EXPECT_EQ(r[col("technique")], techs[i % 4]);
+    EXPECT_EQ(r[col("model")], models[i / 8]);
+    EXPECT_EQ(r[col("technique")], techs[i / 2 % 4]);
+    EXPECT_EQ(r[col("maps")], i % 2 == 0 ? "rendered" : "reused");
     const long target = std::stol(r[col("target_triangles")]);
     const long tris = std::stol(r[col("triangles")]);
     EXPECT_GT(target, 0);
@@ -159,9 +160,13 @@ TEST(BenchCli, SmokeRunWritesOneRowPerModelAndTechnique) {
     EXPECT_GT(frame_ms, 0.0);
     EXPECT_NEAR(fps, 1000.0 / frame_ms, 0.01 * fps + 0.01);
     EXPECT_GE(std::stod(r[col("shadow_ms")]), 0.0);
+    if (i % 2 == 1) EXPECT_EQ(std::stod(r[col("shadow_ms")]), 0.0);  // reused: no shadow pass
+    // The casters as drawn into each map: never more than the model (LOD at most removes).
+    EXPECT_GT(std::stol(r[col("caster_triangles")]), 0);
+    EXPECT_LE(std::stol(r[col("caster_triangles")]), tris);
     EXPECT_GE(std::stod(r[col("main_ms")]), 0.0);
     EXPECT_GE(std::stoi(r[col("parts")]), 1);
-    if (techs[i % 4] != "hard") EXPECT_EQ(r[col("parts")], "16");
+    if (techs[i / 2 % 4] != "hard") EXPECT_EQ(r[col("parts")], "16");
   }
   // Techniques as fss eval writes them: NAME[:PARTS][@FIS]; a bad one is exit 2 naming it.
   const std::string specs = std::string(FSS_CLI) + " bench --models " + meshes.string() + " -o " +

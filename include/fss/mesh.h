@@ -35,6 +35,21 @@ std::vector<glm::vec3> area_weighted_normals(const Mesh& mesh,
 // mesh.normals = area_weighted_normals(mesh).
 void compute_vertex_normals(Mesh& mesh);
 
+// Merges vertices at identical positions (meshoptimizer's remap), dropping the seams a file
+// has at normal or texture-coordinate breaks, so that simplification and subdivision see one
+// connected surface; triangles that collapse onto an edge are dropped. The result has no uvs;
+// its normals are recomputed (area-weighted) when `normals`, else left empty.
+Mesh weld_positions(const Mesh& mesh, bool normals = true);
+// Whether a mesh encloses a volume, and which way its front faces look: Open unless, welded
+// by position, every edge joins exactly two triangles that run it in opposite directions;
+// then Outward or Inward by the sign of the enclosed volume. A closed mesh never shows its
+// back faces, so the renderer culls them.
+enum class Closure { Open, Outward, Inward };
+Closure mesh_closure(const Mesh& mesh);
+// Drops vertices that no triangle uses and renumbers the rest in first-use order; clears the
+// normals and uvs (the caller recomputes what it needs).
+void drop_unused_vertices(Mesh& mesh);
+
 // The base colour of a part of a model (glTF 2.0 pbrMetallicRoughness, section 3.9.2: the
 // albedo is baseColorFactor times the sRGB-decoded baseColorTexture; other formats: the
 // diffuse colour and diffuse texture). Alpha, metallic and roughness are not used.

@@ -43,6 +43,15 @@ struct RenderStats {
   PassTimes gpu;                      // GL_TIME_ELAPSED timer queries, milliseconds
   std::size_t triangles_drawn = 0;    // in all passes (shadow pass counts each layer)
   std::size_t scene_triangles = 0;
+  // The casters' triangles as the shadow pass draws them into each part's map (after the
+  // shadow level of detail, render.shadow_lod) and as the models have them.
+  std::size_t caster_triangles = 0;
+  std::size_t caster_source_triangles = 0;
+  float lod_tolerance = 0.0f;         // world units the casters may deviate by; 0 = LOD off
+  double lod_ms = 0.0;                // CPU time building the LODs (0 when cached)
+  // Times the shadow maps were rendered since construction: once, then again only after a
+  // light or caster changed or invalidate_shadows(); camera-only frames reuse them.
+  std::uint64_t shadow_passes = 0;
   std::size_t shadow_map_bytes = 0;   // the depth texture array
   int parts = 0;                      // number of shadow maps (n)
   int shadow_map_size = 0;            // side of each map, texels (after the memory cap)
@@ -74,9 +83,16 @@ class Renderer {
 
   // For AR: a new camera (e.g. from tracking) or photograph each frame.
   void set_camera(const Camera& camera);
-  // The shadow maps are rendered once and reused while the scene stands still; call this
-  // when objects or lights moved (benchmarks call it every frame to time the whole frame).
+  // The shadow maps are rendered once and reused while nothing in light space changes:
+  // set_camera and set_background keep them, set_lights redoes them. Call this when the
+  // caller changed something the renderer cannot see (benchmarks call it every frame to time
+  // the paper's frame, maps included).
   void invalidate_shadows();
+  // New lights (moved, resized, a light estimated per frame, one dragged in a viewer): the
+  // parts are refitted, the casters' level of detail follows the maps' new texel size, and the
+  // maps are re-rendered on the next frame. A different part count rebuilds the technique.
+  // Throws InputError for lights that give no parts; the old lights stay then.
+  void set_lights(const std::vector<Light>& lights);
   // RGB8 sRGB pixels, top row first, `width` x `height`.
   void set_background(const std::uint8_t* rgb, int width, int height);
 

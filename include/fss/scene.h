@@ -36,6 +36,10 @@ struct RenderOptions {
   // texels (measured at the point's depth) before the lookup; removes acne without the
   // peter-panning a large depth bias causes.
   float normal_offset = 1.5f;
+  // Shadow level of detail: the shadow pass draws each caster simplified until its surface
+  // would move by more than this many texels of the finest shadow map over it (the camera
+  // still draws the full mesh; docs/rendering.md). 0 draws the full casters.
+  float shadow_lod = 0.5f;
   // "bilinear": 2x2 hardware comparison filtering, m becomes fractional at texel edges;
   // "nearest": one comparison per part, m is an integer count.
   std::string shadow_filter = "bilinear";

@@ -173,6 +173,10 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
   if (!(o.shadow_map_size >= 1 && o.shadow_map_size <= kMaxShadowMapSize))
     throw InputError(fmt::format("--shadow-map-size {}: expected 1 to {}", o.shadow_map_size, kMaxShadowMapSize));
   if (o.techniques.empty()) throw InputError("--techniques: expected at least one technique");
+  if (o.maps.empty()) throw InputError("--maps: expected rendered, reused or both");
+  for (const auto& m : o.maps)
+    if (m != "rendered" && m != "reused")
+      throw InputError(fmt::format("--maps {}: expected rendered or reused", m));
   for (const auto& t : o.techniques) {
     try {
       parse_technique_spec(t);
@@ -195,7 +199,7 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
   rep.date = utc_now();
 
   const int per_run = o.warmup + o.frames + 1;
-  const int total = static_cast<int>(models.size() * o.techniques.size()) * per_run;
+  const int total = static_cast<int>(models.size() * o.techniques.size() * o.maps.size()) * per_run;
   int done = 0;
   auto report = [&](const std::string& what) {
     if (progress) progress(done, total, what);
@@ -213,53 +217,68 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
       report(fmt::format("{} {}", spec.name, tech));
       Scene scene = bench_scene(o, built.file, tech);
       Renderer renderer(prepare_scene_with_environment(scene));
-      std::vector<double> wall, shadow, main, gpu;
-      // Pass times arrive through timer queries one frame late: the stats after draw k are
-      // frame k-1's, so frame i's times are read after the next draw.
-      auto frame = [&](bool timed) {
-        renderer.invalidate_shadows();
-        const auto t0 = std::chrono::steady_clock::now();
-        renderer.draw(target.fbo, o.width, o.height);
-        glFinish();
-        const auto t1 = std::chrono::steady_clock::now();
-        if (timed) wall.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-        ++done;
-        report(fmt::format("{} {}", spec.name, tech));
-      };
-      for (int i = 0; i < o.warmup; ++i) frame(false);
-      auto record = [&] {
-        const PassTimes& p = renderer.stats().gpu;
-        shadow.push_back(p.shadow_ms);
-        main.push_back(p.main_ms);
-        gpu.push_back(p.shadow_ms + p.main_ms);
-      };
-      for (int i = 0; i < o.frames; ++i) {
-        frame(true);
-        if (i > 0) record();  // timed frame i-1
+      for (const auto& maps : o.maps) {
+        const bool reuse = maps == "reused";
+        // The camera moves a little every frame (an AR view), so that a reused frame is a real
+        // camera-only change and not a redraw of the same picture.
+        int frame_index = 0;
+        const Camera camera0 = scene.camera;
+        std::vector<double> wall, shadow, main, gpu;
+        // Pass times arrive through timer queries one frame late: the stats after draw k are
+        // frame k-1's, so frame i's times are read after the next draw.
+        auto frame = [&](bool timed) {
+          if (!reuse) renderer.invalidate_shadows();
+          Camera c = camera0;
+          const float a = 0.01f * static_cast<float>(frame_index++ % 8);
+          c.position.x += a;
+          renderer.set_camera(c);
+          const auto t0 = std::chrono::steady_clock::now();
+          renderer.draw(target.fbo, o.width, o.height);
+          glFinish();
+          const auto t1 = std::chrono::steady_clock::now();
+          if (timed) wall.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+          ++done;
+          report(fmt::format("{} {}", spec.name, tech));
+        };
+        for (int i = 0; i < o.warmup; ++i) frame(false);
+        auto record = [&] {
+          const PassTimes& p = renderer.stats().gpu;
+          const double shadow_ms = reuse ? 0.0 : p.shadow_ms;  // reused: no shadow pass ran
+          shadow.push_back(shadow_ms);
+          main.push_back(p.main_ms);
+          gpu.push_back(shadow_ms + p.main_ms);
+        };
+        for (int i = 0; i < o.frames; ++i) {
+          frame(true);
+          if (i > 0) record();  // timed frame i-1
+        }
+        frame(false);  // collects the last timed frame's pass times
+        record();
+        BenchRow row;
+        row.model = spec.name;
+        row.source = spec.source;
+        row.technique = tech;
+        row.target_triangles = want;
+        row.triangles = renderer.stats().scene_triangles;
+        row.parts = renderer.stats().parts;
+        row.maps = maps;
+        row.caster_triangles = renderer.stats().caster_triangles;
+        row.frames = o.frames;
+        row.frame_ms = median(wall);
+        row.fps = row.frame_ms > 0.0 ? 1000.0 / row.frame_ms : 0.0;
+        row.gpu_ms = median(gpu);
+        row.shadow_ms = median(shadow);
+        row.main_ms = median(main);
+        row.frame_ms_min = *std::min_element(wall.begin(), wall.end());
+        row.frame_ms_max = *std::max_element(wall.begin(), wall.end());
+        row.paper_fps = spec.paper_fps;
+        if (row.triangles != built.triangles)
+          spdlog::warn("bench: {} has {} triangles in {} but {} were drawn", spec.name,
+                       built.triangles, built.file.string(), row.triangles);
+        rep.rows.push_back(row);
       }
-      frame(false);  // collects the last timed frame's pass times
-      record();
-      BenchRow row;
-      row.model = spec.name;
-      row.source = spec.source;
-      row.technique = tech;
-      row.target_triangles = want;
-      row.triangles = renderer.stats().scene_triangles;
-      row.parts = renderer.stats().parts;
-      row.frames = o.frames;
-      row.frame_ms = median(wall);
-      row.fps = row.frame_ms > 0.0 ? 1000.0 / row.frame_ms : 0.0;
-      row.gpu_ms = median(gpu);
-      row.shadow_ms = median(shadow);
-      row.main_ms = median(main);
-      row.frame_ms_min = *std::min_element(wall.begin(), wall.end());
-      row.frame_ms_max = *std::max_element(wall.begin(), wall.end());
-      row.paper_fps = spec.paper_fps;
-      if (row.triangles != built.triangles)
-        spdlog::warn("bench: {} has {} triangles in {} but {} were drawn", spec.name,
-                     built.triangles, built.file.string(), row.triangles);
-      rep.rows.push_back(row);
       if (o.images) {
+        renderer.set_camera(scene.camera);
         Frame f = renderer.render();
         write_composite(f, o.out_dir / fmt::format("{}-{}.png", spec.name, tech));
       }
@@ -271,11 +290,12 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
 
 std::string bench_csv(const BenchReport& r) {
   std::string s =
-      "model,source,target_triangles,triangles,technique,parts,width,height,frames,frame_ms,fps,"
-      "gpu_ms,shadow_ms,main_ms,frame_ms_min,frame_ms_max,paper_fps\n";
+      "model,source,target_triangles,triangles,caster_triangles,technique,parts,maps,width,height,"
+      "frames,frame_ms,fps,gpu_ms,shadow_ms,main_ms,frame_ms_min,frame_ms_max,paper_fps\n";
   for (const auto& x : r.rows)
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{:.3f},{:.2f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.2f}\n",
-                     x.model, x.source, x.target_triangles, x.triangles, x.technique, x.parts,
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{:.3f},{:.2f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.2f}\n",
+                     x.model, x.source, x.target_triangles, x.triangles, x.caster_triangles,
+                     x.technique, x.parts, x.maps,
                      r.options.width, r.options.height, x.frames, x.frame_ms, x.fps, x.gpu_ms,
                      x.shadow_ms, x.main_ms, x.frame_ms_min, x.frame_ms_max, x.paper_fps);
   return s;
@@ -287,19 +307,22 @@ std::string bench_markdown(const BenchReport& r) {
   s += fmt::format("- GL renderer: `{}`\n- CPU: {}\n- Date: {}\n", r.gl_renderer, r.cpu, r.date);
   if (!r.command.empty()) s += fmt::format("- Command: `{}`\n", r.command);
   s += fmt::format(
-      "- {}x{}, {} light parts, {}^2 shadow maps, {} warm-up and {} timed frames per row, "
-      "shadow maps re-rendered every frame; triangle counts x {}\n\n",
+      "- {}x{}, {} light parts, {}^2 shadow maps, {} warm-up and {} timed frames per row; "
+      "maps `rendered`: re-rendered every frame (the paper's frame), `reused`: kept while the "
+      "camera moves; triangle counts x {}\n\n",
       o.width, o.height, o.parts, o.shadow_map_size, o.warmup, o.frames, o.scale_counts);
-  s += "| Model | Source mesh | Paper triangles | Built triangles | Technique | Parts | Frame ms "
-       "(median) | FPS | GPU shadow ms | GPU main ms | Paper FPS |\n";
-  s += "|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|\n";
+  s += "| Model | Source mesh | Paper triangles | Built triangles | Caster triangles per part | "
+       "Technique | Parts | Maps | Frame ms (median) | FPS | GPU shadow ms | GPU main ms | "
+       "Paper FPS |\n";
+  s += "|---|---|---:|---:|---:|---|---:|---|---:|---:|---:|---:|---:|\n";
   for (const auto& x : r.rows) {
     const auto paper = static_cast<std::size_t>(
         std::llround(static_cast<double>(x.target_triangles) / o.scale_counts));
-    s += fmt::format("| {} | {} | {} | {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} |\n",
-                     x.model, x.source, paper, x.triangles, x.technique, x.parts, x.frame_ms, x.fps,
-                     x.shadow_ms, x.main_ms,
-                     x.technique == "fuzzy@paper" ? fmt::format("{:.2f}", x.paper_fps) : "");
+    const bool papers_row = x.technique == "fuzzy@paper" && x.maps == "rendered";
+    s += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} |\n",
+                     x.model, x.source, paper, x.triangles, x.caster_triangles, x.technique,
+                     x.parts, x.maps, x.frame_ms, x.fps, x.shadow_ms, x.main_ms,
+                     papers_row ? fmt::format("{:.2f}", x.paper_fps) : "");
   }
   s += "\nFrame ms: wall time of one `Renderer::draw` into an offscreen framebuffer plus "
        "`glFinish`; FPS = 1000 / median frame ms. GPU pass times: medians of GL timestamp "
@@ -309,13 +332,15 @@ std::string bench_markdown(const BenchReport& r) {
 
 std::string bench_table(const BenchReport& r) {
   std::string s = fmt::format("{}\n{}\n", r.gl_renderer, r.cpu);
-  s += fmt::format("{:<9} {:>10} {:<8} {:>5} {:>10} {:>8} {:>10} {:>10} {:>9}\n", "model",
-                   "triangles", "tech", "parts", "frame ms", "fps", "shadow ms", "main ms",
-                   "paper fps");
+  s += fmt::format("{:<9} {:>10} {:>9} {:<14} {:>5} {:<8} {:>10} {:>8} {:>10} {:>10} {:>9}\n",
+                   "model", "triangles", "casters", "tech", "parts", "maps", "frame ms", "fps",
+                   "shadow ms", "main ms", "paper fps");
   for (const auto& x : r.rows)
-    s += fmt::format("{:<9} {:>10} {:<8} {:>5} {:>10.2f} {:>8.2f} {:>10.2f} {:>10.2f} {:>9}\n",
-                     x.model, x.triangles, x.technique, x.parts, x.frame_ms, x.fps, x.shadow_ms,
-                     x.main_ms, x.technique == "fuzzy@paper" ? fmt::format("{:.2f}", x.paper_fps) : "");
+    s += fmt::format("{:<9} {:>10} {:>9} {:<14} {:>5} {:<8} {:>10.2f} {:>8.2f} {:>10.2f} {:>10.2f} {:>9}\n",
+                     x.model, x.triangles, x.caster_triangles, x.technique, x.parts, x.maps,
+                     x.frame_ms, x.fps, x.shadow_ms, x.main_ms,
+                     x.technique == "fuzzy@paper" && x.maps == "rendered"
+                         ? fmt::format("{:.2f}", x.paper_fps) : "");
   return s;
 }
 

@@ -34,22 +34,6 @@ const std::vector<BenchModelSpec>& paper_models() {
 
 namespace {
 
-// Drops vertices no triangle uses and renumbers the rest in first-use order.
-void compact(Mesh& mesh) {
-  std::vector<std::uint32_t> remap(mesh.positions.size(), std::numeric_limits<std::uint32_t>::max());
-  std::vector<glm::vec3> pos;
-  pos.reserve(mesh.positions.size());
-  for (auto& i : mesh.indices) {
-    if (remap[i] == std::numeric_limits<std::uint32_t>::max()) {
-      remap[i] = static_cast<std::uint32_t>(pos.size());
-      pos.push_back(mesh.positions[i]);
-    }
-    i = remap[i];
-  }
-  mesh.positions = std::move(pos);
-  mesh.normals.clear();
-}
-
 std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
   if (a > b) std::swap(a, b);
   return (static_cast<std::uint64_t>(a) << 32) | b;
@@ -134,30 +118,6 @@ std::size_t add_triangles(Mesh& mesh, std::size_t extra) {
 
 }  // namespace
 
-Mesh weld_positions(const Mesh& mesh) {
-  std::vector<unsigned> remap(mesh.positions.size());
-  const std::size_t unique = meshopt_generateVertexRemap(
-      remap.data(), mesh.indices.data(), mesh.indices.size(), mesh.positions.data(),
-      mesh.positions.size(), sizeof(glm::vec3));
-  Mesh out;
-  out.positions.resize(unique);
-  meshopt_remapVertexBuffer(out.positions.data(), mesh.positions.data(), mesh.positions.size(),
-                            sizeof(glm::vec3), remap.data());
-  out.indices.resize(mesh.indices.size());
-  meshopt_remapIndexBuffer(out.indices.data(), mesh.indices.data(), mesh.indices.size(), remap.data());
-  // Welding can collapse a triangle onto itself; such a triangle has no area to draw.
-  std::vector<std::uint32_t> kept;
-  kept.reserve(out.indices.size());
-  for (std::size_t t = 0; t + 2 < out.indices.size(); t += 3) {
-    const auto a = out.indices[t], b = out.indices[t + 1], c = out.indices[t + 2];
-    if (a != b && b != c && a != c) kept.insert(kept.end(), {a, b, c});
-  }
-  out.indices = std::move(kept);
-  compact(out);
-  compute_vertex_normals(out);
-  return out;
-}
-
 Mesh subdivide_midpoint(const Mesh& mesh) {
   Mesh out;
   out.positions = mesh.positions;
@@ -199,7 +159,7 @@ Mesh resize_to_triangle_count(const Mesh& mesh, std::size_t target, ResizeReport
                                            &r.simplify_error);
     dst.resize(n);
     m.indices = std::move(dst);
-    compact(m);
+    drop_unused_vertices(m);
   }
   r.simplified_triangles = m.triangle_count();
   if (m.triangle_count() < target) add_triangles(m, target - m.triangle_count());

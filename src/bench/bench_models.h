@@ -1,7 +1,8 @@
 #pragma once
 // How `fss bench` builds its models (private to fss::tools; tests and the micro-benchmarks in
-// bench/ use it through the source tree): welding, midpoint subdivision, resizing to an exact
-// triangle count with meshoptimizer, and the PLY cache of the built meshes.
+// bench/ use it through the source tree): midpoint subdivision, resizing to an exact triangle
+// count with meshoptimizer, and the PLY cache of the built meshes. Welding is the core's
+// fss::weld_positions (fss/mesh.h).
 #include <cstddef>
 #include <filesystem>
 #include <string>
@@ -10,9 +11,6 @@
 
 namespace fss {
 
-// Merges vertices at identical positions (meshoptimizer's remap), dropping normals' seams,
-// so that subdivision and simplification see a connected surface. Normals are recomputed.
-Mesh weld_positions(const Mesh& mesh);
 // Midpoint subdivision: every triangle becomes four, edge midpoints shared between
 // neighbours (no cracks). The surface keeps its shape (flat facets); normals are recomputed.
 Mesh subdivide_midpoint(const Mesh& mesh);

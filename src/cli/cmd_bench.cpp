@@ -22,6 +22,7 @@ namespace {
 struct BenchArgs {
   BenchOptions options;
   std::string models, out = "out/bench", techniques = "hard,sampled,fuzzy@paper,fuzzy", only;
+  std::string maps = "rendered,reused";
 };
 
 std::vector<std::string> split_commas(const std::string& s) {
@@ -59,6 +60,10 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--shadow-map-size", a->options.shadow_map_size, "side of each shadow map, texels")
       ->capture_default_str();
   cmd->add_option("--only", a->only, "comma-separated model names (default: all five)");
+  cmd->add_option("--maps", a->maps,
+                  "row kinds: rendered (shadow maps re-rendered every frame, the paper's frame), "
+                  "reused (kept while only the camera moves), or both")
+      ->capture_default_str();
   cmd->add_flag("--images", a->options.images, "also write <model>-<technique>.png");
   cmd->callback([a] {
     namespace fs = std::filesystem;
@@ -67,6 +72,7 @@ void add_bench_command(CLI::App& app) {
     o.out_dir = a->out;
     o.techniques = split_commas(a->techniques);
     o.only = split_commas(a->only);
+    o.maps = split_commas(a->maps);
     if (!fs::is_directory(o.models_dir))
       throw InputError(fmt::format("--models {}: not a folder (CGAL's meshes, package "
                                    "libcgal-demo; run scripts/setup.sh)",
@@ -95,9 +101,9 @@ void add_bench_command(CLI::App& app) {
     }
     rep.command = fmt::format(
         "fss bench --width {} --height {} --parts {} --frames {} --warmup {} --techniques {} "
-        "--scale-counts {}{}",
+        "--maps {} --scale-counts {}{}",
         o.width, o.height, o.parts, o.frames, o.warmup, fmt::join(o.techniques, ","),
-        o.scale_counts, o.only.empty() ? "" : " --only " + a->only);
+        fmt::join(o.maps, ","), o.scale_counts, o.only.empty() ? "" : " --only " + a->only);
     write_file_atomic(o.out_dir / "bench.csv", bench_csv(rep));
     write_file_atomic(o.out_dir / "bench.md", bench_markdown(rep));
     std::cout << bench_table(rep);

@@ -110,6 +110,26 @@ GpuMesh upload_mesh(const Mesh& mesh) {
   return g;
 }
 
+GpuMesh upload_positions(const Mesh& mesh) {
+  GpuMesh g;
+  GLuint ids[2];
+  glCreateBuffers(2, ids);
+  g.vertices = Buffer(ids[0]);
+  g.indices = Buffer(ids[1]);
+  glNamedBufferStorage(ids[0], mesh.positions.size() * sizeof(glm::vec3), mesh.positions.data(), 0);
+  glNamedBufferStorage(ids[1], mesh.indices.size() * sizeof(std::uint32_t), mesh.indices.data(), 0);
+  GLuint vao;
+  glCreateVertexArrays(1, &vao);
+  g.vao = VertexArray(vao);
+  glVertexArrayVertexBuffer(vao, 0, ids[0], 0, sizeof(glm::vec3));
+  glVertexArrayElementBuffer(vao, ids[1]);
+  glEnableVertexArrayAttrib(vao, 0);
+  glVertexArrayAttribFormat(vao, 0, 3, GL_FLOAT, GL_FALSE, 0);
+  glVertexArrayAttribBinding(vao, 0, 0);
+  g.index_count = static_cast<GLsizei>(mesh.indices.size());
+  return g;
+}
+
 Texture upload_srgb_texture(const Image& image) {
   const int w = image.width, h = image.height, c = image.channels;
   std::vector<std::uint8_t> rows(static_cast<std::size_t>(w) * h * 3);

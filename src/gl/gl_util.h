@@ -79,6 +79,9 @@ struct GpuMesh {
   GLsizei index_count = 0;
 };
 GpuMesh upload_mesh(const Mesh& mesh);
+// Positions only (attribute 0, 12 bytes a vertex) and the index buffer: what the shadow pass
+// reads, a third of upload_mesh's vertex traffic.
+GpuMesh upload_positions(const Mesh& mesh);
 
 // An sRGB colour texture (SRGB8, so that sampling returns linear values) from RGB8 pixels
 // stored top row first, flipped so that t = 0 is the bottom row (Mesh::uvs' convention);

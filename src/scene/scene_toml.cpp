@@ -52,6 +52,7 @@ constexpr Range kNonNegative{0.0, kInf, false, false, "a non-negative number"};
 constexpr Range kUnit{0.0, 1.0, false, false, "a number in [0, 1]"};
 constexpr Range kFov{0.0, 180.0, true, true, "an angle in degrees in (0, 180)"};
 constexpr Range kAngularDiameter{0.0, 180.0, false, true, "an angle in degrees in [0, 180)"};
+constexpr Range kLodTexels{0.0, 8.0, false, false, "a number of texels in [0, 8]"};
 
 std::string format_double(double v) {
   if (std::isnan(v)) return "nan";
@@ -397,7 +398,7 @@ class SceneReader {
     static constexpr std::string_view kCommon[] = {
         "width", "height", "technique", "ambient", "shadow_map_size", "bias_slope",
         "bias_constant", "normal_offset", "shadow_filter", "parts", "samples",
-        "reference_samples", "msaa"};
+        "reference_samples", "msaa", "shadow_lod"};
     RenderOptions o;
     o.technique_options = Parameters("render", base_dir_);
     std::vector<std::string_view> keys(std::begin(kCommon), std::end(kCommon));
@@ -437,6 +438,7 @@ class SceneReader {
     r.number("bias_slope", o.bias_slope);
     r.number("bias_constant", o.bias_constant);
     r.number("normal_offset", o.normal_offset, kNonNegative);
+    r.number("shadow_lod", o.shadow_lod, kLodTexels);
     r.string("shadow_filter", o.shadow_filter);
     if (r.has("shadow_filter") && o.shadow_filter != "bilinear" && o.shadow_filter != "nearest")
       r.fail("shadow_filter",

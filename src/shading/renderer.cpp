@@ -17,6 +17,7 @@
 #include "fss/image.h"
 #include "fss/lights.h"
 #include "gl/gl_util.h"
+#include "shadowmaps/caster_lod.h"
 #include "shadowmaps/shadow_maps.h"
 #include "techniques/technique.h"
 
@@ -92,12 +93,14 @@ constexpr int kBaseColorUnit = 8;
 struct StateGuard {
   static constexpr int kUnits[3] = {0, 1, kBaseColorUnit};  // the units fss uses
   GLint fbo = 0, read_fbo = 0, program = 0, vao = 0, viewport[4] = {0, 0, 0, 0}, active = 0;
-  GLint ssbo = 0, ssbo0 = 0, depth_func = GL_LESS;
+  GLint ssbo = 0, ssbo0 = 0, depth_func = GL_LESS, cull_mode = GL_BACK;
   GLint tex2d[3] = {0, 0, 0}, tex_array[3] = {0, 0, 0};
   GLint blend_src_rgb = GL_ONE, blend_dst_rgb = GL_ZERO, blend_src_a = GL_ONE, blend_dst_a = GL_ZERO;
   GLfloat offset_factor = 0.0f, offset_units = 0.0f;
   GLboolean depth = 0, blend = 0, cull = 0, srgb = 0, depth_mask = 1, offset_fill = 0;
+  GLboolean color_mask[4] = {1, 1, 1, 1};
   StateGuard() {
+    glGetBooleanv(GL_COLOR_WRITEMASK, color_mask);
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fbo);
     glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read_fbo);
     glGetIntegerv(GL_CURRENT_PROGRAM, &program);
@@ -113,6 +116,7 @@ struct StateGuard {
     glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &ssbo);
     glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, 0, &ssbo0);
     glGetIntegerv(GL_DEPTH_FUNC, &depth_func);
+    glGetIntegerv(GL_CULL_FACE_MODE, &cull_mode);
     glGetBooleanv(GL_DEPTH_WRITEMASK, &depth_mask);
     glGetIntegerv(GL_BLEND_SRC_RGB, &blend_src_rgb);
     glGetIntegerv(GL_BLEND_DST_RGB, &blend_dst_rgb);
@@ -141,7 +145,9 @@ struct StateGuard {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ssbo0);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, ssbo);
     glDepthFunc(depth_func);
+    glCullFace(cull_mode);
     glDepthMask(depth_mask);
+    glColorMask(color_mask[0], color_mask[1], color_mask[2], color_mask[3]);
     glBlendFuncSeparate(blend_src_rgb, blend_dst_rgb, blend_src_a, blend_dst_a);
     glPolygonOffset(offset_factor, offset_units);
     depth ? glEnable(GL_DEPTH_TEST) : glDisable(GL_DEPTH_TEST);
@@ -156,10 +162,16 @@ struct StateGuard {
 
 struct Renderer::Impl {
   Scene scene;
+  // The objects' world-space meshes: the casters' level of detail is remade from them when the
+  // lights move (the maps' texels change size).
+  SceneGeometry geometry;
   RenderStats stats;
   std::unique_ptr<Technique> technique;
   std::unique_ptr<ShadowMaps> maps;
   std::vector<gl::GpuMesh> objects;
+  // Per object, the face the camera never sees (GL_BACK for a closed mesh facing out,
+  // GL_FRONT for one facing in), or 0 for an open mesh whose inside may show.
+  std::vector<GLenum> cull;
   std::vector<glm::vec3> albedo;
   // Per object its base colour texture, or `white` (1x1, samples as exactly 1.0) when it has
   // none, so that the untextured path computes factor * 1.
@@ -167,8 +179,10 @@ struct Renderer::Impl {
   std::vector<gl::Texture> textures;
   gl::Texture white;
   std::vector<const gl::GpuMesh*> casters;
+  // Shadow-pass copies of the casters that the level of detail reduced (positions only).
+  std::vector<gl::GpuMesh> caster_lods;
   gl::GpuMesh receiver;
-  gl::Program receiver_program, object_program, background_program;
+  gl::Program receiver_program, object_program, background_program, depth_program;
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
   int photo_w = 0, photo_h = 0;
   gl::VertexArray empty_vao;
@@ -301,6 +315,8 @@ struct Renderer::Impl {
                                        {GL_FRAGMENT_SHADER, frag("src/shading/object.frag")}});
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
+    depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
+                                      {GL_FRAGMENT_SHADER, {"src/shading/depth_only.frag"}}});
   }
 
   void bind_shadowing(GLuint program, const glm::mat4& view_proj) {
@@ -323,6 +339,69 @@ struct Renderer::Impl {
     technique->bind(program, 2);
   }
 
+  std::size_t receiver_triangles = 0;
+  void update_map_stats() {
+    stats.triangles_drawn = stats.caster_triangles * maps->count() + stats.scene_triangles +
+                            receiver_triangles;
+    stats.shadow_map_bytes = maps->bytes();
+    stats.parts = maps->count();
+    stats.shadow_map_size = maps->size();
+    stats.layered_path = maps->path();
+  }
+
+  // The technique, its parts' shadow maps, the casters drawn into them and the programs that
+  // read them: made for the scene's lights, again when set_lights changes the part count.
+  void build_shadowing() {
+    ShadowMapOptions mo;
+    mo.size = scene.render.shadow_map_size;
+    if (const char* gs = std::getenv("FSS_FORCE_GEOMETRY_SHADER"); gs && *gs && *gs != '0')
+      mo.force_geometry_shader = true;
+    maps = std::make_unique<ShadowMaps>(technique->parts(scene), geometry.caster_center,
+                                        geometry.caster_radius, mo);
+    build_casters(geometry);
+    technique->prepare(scene);
+    if (technique->needs_depth_bounds()) maps->enable_depth_bounds();
+    build_programs();
+  }
+
+  // The shadow pass's casters: each caster object's own mesh, or its level of detail for
+  // these parts' maps where that reduces it (shadowmaps/caster_lod.h).
+  void build_casters(const SceneGeometry& geo) {
+    casters.clear();
+    caster_lods.clear();
+    caster_lods.reserve(geo.items.size());
+    stats.caster_triangles = stats.caster_source_triangles = 0;
+    stats.lod_tolerance = caster_tolerance(maps->parts(), scene.render.shadow_lod);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < geo.items.size(); ++i) {
+      if (!geo.items[i].cast_shadows) continue;
+      const Mesh& mesh = geo.items[i].mesh;
+      stats.caster_source_triangles += mesh.triangle_count();
+      std::shared_ptr<const CasterLod> lod;
+      if (stats.lod_tolerance > 0.0f && mesh.triangle_count() >= kMinLodTriangles)
+        lod = cached_caster_lod(mesh, stats.lod_tolerance);
+      if (lod && lod->reduced) {
+        caster_lods.push_back(gl::upload_positions(lod->mesh));
+        casters.push_back(&caster_lods.back());
+        stats.caster_triangles += lod->mesh.triangle_count();
+      } else {
+        casters.push_back(&objects[i]);
+        stats.caster_triangles += mesh.triangle_count();
+      }
+    }
+    stats.lod_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    shadows_dirty = true;
+  }
+
+  static void set_cull(GLenum face) {
+    if (face == 0) {
+      glDisable(GL_CULL_FACE);
+      return;
+    }
+    glEnable(GL_CULL_FACE);
+    glCullFace(face);
+  }
+
   // The passes; `offscreen` also writes the AOV attachment and copies the photo exactly.
   void passes(GLuint target, int w, int h, bool background, bool offscreen) {
     if (shadows_dirty) {
@@ -330,6 +409,7 @@ struct Renderer::Impl {
       maps->render(casters, scene.render.bias_slope, scene.render.bias_constant);
       shadow_timer.end();
       shadows_dirty = false;
+      ++stats.shadow_passes;
     }
     glm::mat4 view, proj;
     camera_matrices(scene.camera, w, h, view, proj);
@@ -366,6 +446,21 @@ struct Renderer::Impl {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
+    // Depth pre-pass: the objects' nearest surfaces first, so that the technique runs only
+    // where it is seen (the receiver under an object and hidden layers are rejected).
+    glDisable(GL_BLEND);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glUseProgram(depth_program.get());
+    glProgramUniformMatrix4fv(depth_program.get(),
+                              glGetUniformLocation(depth_program.get(), "u_view_proj"), 1, GL_FALSE,
+                              glm::value_ptr(vp));
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      set_cull(cull[i]);
+      glBindVertexArray(objects[i].vao.get());
+      glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
+    }
+    glDisable(GL_CULL_FACE);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     if (scene.receiver.enabled) {
       // Multiply the photo by the receiver's attenuation (linear space, sRGB framebuffer).
       glEnablei(GL_BLEND, 0);
@@ -376,6 +471,8 @@ struct Renderer::Impl {
       glDrawElements(GL_TRIANGLES, receiver.index_count, GL_UNSIGNED_INT, nullptr);
     }
     glDisable(GL_BLEND);
+    glDepthFunc(GL_EQUAL);
+    glDepthMask(GL_FALSE);
     bind_shadowing(object_program.get(), vp);
     GLint albedo_loc = glGetUniformLocation(object_program.get(), "u_albedo");
     glProgramUniform1i(object_program.get(), glGetUniformLocation(object_program.get(), "u_base_color"),
@@ -383,9 +480,13 @@ struct Renderer::Impl {
     for (std::size_t i = 0; i < objects.size(); ++i) {
       glProgramUniform3fv(object_program.get(), albedo_loc, 1, glm::value_ptr(albedo[i]));
       glBindTextureUnit(kBaseColorUnit, base_color[i]);
+      set_cull(cull[i]);
       glBindVertexArray(objects[i].vao.get());
       glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
     }
+    glDisable(GL_CULL_FACE);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
     main_timer.end();
   }
 };
@@ -395,7 +496,6 @@ Renderer::Renderer(const Scene& scene) : Renderer(prepare_scene(scene)) {}
 Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.scene = std::move(prepared.scene);
-  const Scene& scene = s.scene;
   s.technique = make_technique(s.scene.render.technique, s.scene.render.technique_options);
   // Limits of this GL that the scene file cannot know: bad input, not a GL failure.
   GLint max_size = 0, max_samples = 0, fb_w = 0, fb_h = 0;
@@ -411,11 +511,14 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
   if (ro.msaa > max_samples)
     throw InputError(fmt::format("{}: render.msaa {}: this GL allows at most {} samples",
                                  s.scene.file.string(), ro.msaa, max_samples));
-  const SceneGeometry& geo = prepared.geometry;
+  s.geometry = std::move(prepared.geometry);
+  const SceneGeometry& geo = s.geometry;
   s.white = gl::upload_srgb_texture(Image{1, 1, 3, {255, 255, 255}});
   std::map<const Image*, GLuint> uploaded;  // a file's texture is shared by its parts and copies
   for (auto& item : geo.items) {
     s.objects.push_back(gl::upload_mesh(item.mesh));
+    const Closure closure = mesh_closure(item.mesh);
+    s.cull.push_back(closure == Closure::Outward ? GL_BACK : closure == Closure::Inward ? GL_FRONT : 0);
     s.albedo.push_back(item.color);
     GLuint tex = s.white.get();
     if (item.texture) {
@@ -429,36 +532,19 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
     s.base_color.push_back(tex);
     s.stats.scene_triangles += item.mesh.triangle_count();
   }
-  for (std::size_t i = 0; i < geo.items.size(); ++i)
-    if (geo.items[i].cast_shadows) s.casters.push_back(&s.objects[i]);
   // A depth receiver's mesh is drawn instead of the plane; either way it never casts shadows.
   const Mesh& receiver = prepared.receiver;
   s.receiver = gl::upload_mesh(receiver);
 
-  ShadowMapOptions mo;
-  mo.size = scene.render.shadow_map_size;
-  if (const char* gs = std::getenv("FSS_FORCE_GEOMETRY_SHADER"); gs && *gs && *gs != '0')
-    mo.force_geometry_shader = true;
-  s.maps = std::make_unique<ShadowMaps>(s.technique->parts(s.scene), geo.caster_center,
-                                        geo.caster_radius, mo);
-  s.technique->prepare(s.scene);
-  if (s.technique->needs_depth_bounds()) s.maps->enable_depth_bounds();
-  s.build_programs();
+  s.build_shadowing();
   GLuint vao;
   glCreateVertexArrays(1, &vao);
   s.empty_vao = gl::VertexArray(vao);
   s.set_photo(prepared.background.pixels.data(), prepared.background.width,
               prepared.background.height);
 
-  std::size_t caster_tris = 0;
-  for (std::size_t i = 0; i < geo.items.size(); ++i)
-    if (geo.items[i].cast_shadows) caster_tris += geo.items[i].mesh.triangle_count();
-  s.stats.triangles_drawn = caster_tris * s.maps->count() + s.stats.scene_triangles +
-                            (s.scene.receiver.enabled ? receiver.triangle_count() : 0);
-  s.stats.shadow_map_bytes = s.maps->bytes();
-  s.stats.parts = s.maps->count();
-  s.stats.shadow_map_size = s.maps->size();
-  s.stats.layered_path = s.maps->path();
+  s.receiver_triangles = s.scene.receiver.enabled ? receiver.triangle_count() : 0;
+  s.update_map_stats();
   s.stats.technique = s.technique->name();
   s.stats.gl_renderer = gl_renderer_string();
 }
@@ -524,6 +610,30 @@ void Renderer::draw(unsigned fbo, int width, int height, bool draw_background) {
 void Renderer::set_camera(const Camera& camera) { impl_->scene.camera = camera; }
 
 void Renderer::invalidate_shadows() { impl_->shadows_dirty = true; }
+
+void Renderer::set_lights(const std::vector<Light>& lights) {
+  Impl& s = *impl_;
+  std::vector<Light> old = std::move(s.scene.lights);
+  s.scene.lights = lights;
+  try {
+    std::vector<LightPart> parts = s.technique->parts(s.scene);
+    if (parts.empty()) throw InputError("set_lights: the lights give no light parts");
+    if (static_cast<int>(parts.size()) == s.maps->count()) {
+      s.maps->refit(parts, s.geometry.caster_center, s.geometry.caster_radius);
+      s.build_casters(s.geometry);  // the texels changed size: maybe another LOD step
+    } else {
+      // A new part count: the technique (a fuzzy system is chosen by it) and its programs too.
+      StateGuard guard;
+      s.technique = make_technique(s.scene.render.technique, s.scene.render.technique_options);
+      s.build_shadowing();
+    }
+  } catch (...) {
+    s.scene.lights = std::move(old);
+    throw;
+  }
+  s.update_map_stats();
+  s.shadows_dirty = true;
+}
 
 void Renderer::set_background(const std::uint8_t* rgb, int width, int height) {
   impl_->set_photo(rgb, width, height);

@@ -6,6 +6,9 @@ uniform mat4 u_view_proj;
 out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
+// The depth pre-pass (depth_only.frag) and the shading pass must reach exactly the same depths
+// for GL_EQUAL to pass.
+invariant gl_Position;
 void main() {
   v_world = a_position;
   v_normal = a_normal;

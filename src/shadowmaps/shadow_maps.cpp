@@ -81,7 +81,7 @@ ShadowMaps::ShadowMaps(const std::vector<LightPart>& parts, const glm::vec3& cas
   GLuint id;
   glCreateBuffers(1, &id);
   ssbo_ = gl::Buffer(id);
-  glNamedBufferStorage(id, parts_.size() * sizeof(PartGpu), parts_.data(), 0);
+  glNamedBufferStorage(id, parts_.size() * sizeof(PartGpu), parts_.data(), GL_DYNAMIC_STORAGE_BIT);
 
   glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &id);
   texture_ = gl::Texture(id);
@@ -110,6 +110,16 @@ ShadowMaps::ShadowMaps(const std::vector<LightPart>& parts, const glm::vec3& cas
     program_ = gl::make_program({{GL_VERTEX_SHADER, {"src/shadowmaps/shadow_gs.vert"}},
                                  {GL_GEOMETRY_SHADER, {"src/shadowmaps/parts.glsl", "src/shadowmaps/shadow_layered.geom"}},
                                  {GL_FRAGMENT_SHADER, {"src/shadowmaps/shadow_depth.frag"}}});
+}
+
+void ShadowMaps::refit(const std::vector<LightPart>& parts, const glm::vec3& caster_center,
+                       float caster_radius) {
+  if (parts.size() != parts_.size())
+    throw RuntimeError(fmt::format("shadow maps: refit with {} parts, made for {}", parts.size(),
+                                   parts_.size()));
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    parts_[i] = fit_part(parts[i], caster_center, caster_radius, size_);
+  glNamedBufferSubData(ssbo_.get(), 0, parts_.size() * sizeof(PartGpu), parts_.data());
 }
 
 const char* ShadowMaps::path() const {

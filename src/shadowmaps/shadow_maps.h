@@ -32,6 +32,8 @@ class ShadowMaps {
  public:
   ShadowMaps(const std::vector<LightPart>& parts, const glm::vec3& caster_center,
              float caster_radius, const ShadowMapOptions& options);
+  // Refits the same number of parts (lights moved); the next render() uses them.
+  void refit(const std::vector<LightPart>& parts, const glm::vec3& caster_center, float caster_radius);
   // Renders every caster into every layer. Polygon offset: slope-scaled and constant bias.
   void render(const std::vector<const gl::GpuMesh*>& casters, float bias_slope, float bias_constant);
 

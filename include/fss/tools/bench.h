@@ -41,13 +41,18 @@ struct BenchOptions {
   int shadow_map_size = 1024;         // side of each part's shadow map, texels
   bool images = false;                // also write <model>-<technique>.png (one render)
   std::vector<std::string> only;      // model names to run; empty = all five
+  // Row kinds: "rendered" re-renders the shadow maps every frame (the paper's frame),
+  // "reused" keeps them while only the camera moves (an AR view of a still scene).
+  std::vector<std::string> maps{"rendered", "reused"};
 };
 
 struct BenchRow {
   std::string model, source, technique;
   std::size_t target_triangles = 0;   // the paper's count times scale_counts
   std::size_t triangles = 0;          // the built mesh's count (what is drawn)
-  int parts = 0;                      // shadow maps rendered per frame
+  int parts = 0;                      // shadow maps (n)
+  std::string maps;                   // "rendered" (every frame) or "reused"
+  std::size_t caster_triangles = 0;   // drawn into each part's map (shadow level of detail)
   int frames = 0;
   double frame_ms = 0.0;              // median wall time of draw + glFinish, ms
   double fps = 0.0;                   // 1000 / frame_ms

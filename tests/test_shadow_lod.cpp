@@ -1,0 +1,273 @@
+// Shadow casters at the maps' resolution (src/shadowmaps/caster_lod.cpp) and shadow maps that
+// are reused while nothing in light space changes: the LOD keeps closed meshes closed and stays
+// within its bound, leaves small meshes whole, changes the rendered shadow by less than the
+// maps can resolve, and the renderer counts its shadow passes.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include <gtest/gtest.h>
+
+#include "bench/bench_models.h"
+#include "fss/error.h"
+#include "fss/lights.h"
+#include "fss/mesh.h"
+#include "fss/renderer.h"
+#include "shadowmaps/caster_lod.h"
+#include "test_util.h"
+
+namespace fss {
+namespace {
+
+// Uses of each undirected edge, and whether every directed edge appears once (consistent
+// orientation).
+struct EdgeCount {
+  std::size_t boundary = 0, manifold = 0, over = 0;
+  bool oriented = true;
+};
+EdgeCount count_edges(const Mesh& m) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> undirected, directed;
+  for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = m.indices[t + k], b = m.indices[t + (k + 1) % 3];
+      ++undirected[{std::min(a, b), std::max(a, b)}];
+      if (++directed[{a, b}] > 1) {}
+    }
+  EdgeCount c;
+  for (auto& [e, n] : undirected) (n == 1 ? c.boundary : n == 2 ? c.manifold : c.over)++;
+  for (auto& [e, n] : directed) c.oriented &= n == 1;
+  return c;
+}
+
+// A square grid of 2 x cells^2 triangles in the xz plane: an open mesh with a border.
+Mesh grid(int cells) {
+  Mesh m;
+  for (int j = 0; j <= cells; ++j)
+    for (int i = 0; i <= cells; ++i)
+      m.positions.push_back({static_cast<float>(i) / cells, 0.0f, static_cast<float>(j) / cells});
+  const auto at = [&](int i, int j) { return static_cast<std::uint32_t>(j * (cells + 1) + i); };
+  for (int j = 0; j < cells; ++j)
+    for (int i = 0; i < cells; ++i)
+      m.indices.insert(m.indices.end(), {at(i, j), at(i, j + 1), at(i + 1, j), at(i + 1, j),
+                                         at(i, j + 1), at(i + 1, j + 1)});
+  compute_vertex_normals(m);
+  return m;
+}
+
+// A closed unit sphere of 12 * 4^levels triangles: a cube, midpoint-subdivided and projected
+// (make_sphere's seam does not weld exactly: cos and sin of 2 pi are not 1 and 0 in float).
+Mesh cube_sphere(int levels) {
+  Mesh m = weld_positions(make_box(glm::vec3(1.0f)));
+  for (int k = 0; k < levels; ++k) m = subdivide_midpoint(m);
+  for (auto& p : m.positions) p = glm::normalize(p);
+  compute_vertex_normals(m);
+  return m;
+}
+
+TEST(CasterLod, ReducesABigClosedMeshWithinItsBoundAndKeepsItClosed) {
+  const Mesh sphere = cube_sphere(7);  // 196608 triangles
+  ASSERT_EQ(count_edges(sphere).boundary, 0u);
+  const float tolerance = 0.002f;
+  const CasterLod lod = make_caster_lod(sphere, tolerance);
+  ASSERT_TRUE(lod.reduced);
+  EXPECT_EQ(lod.source_triangles, sphere.triangle_count());
+  EXPECT_LT(lod.mesh.triangle_count(), sphere.triangle_count() / 8);
+  EXPECT_LE(lod.error, tolerance);
+  const EdgeCount e = count_edges(lod.mesh);
+  EXPECT_EQ(e.boundary, 0u);
+  EXPECT_EQ(e.over, 0u);
+  EXPECT_TRUE(e.oriented);
+  // The LOD keeps source vertices (on the sphere); its facets cut inside by their sagitta.
+  // Points over each facet (a barycentric grid) measure the depth: within 2.5x the bound
+  // (meshoptimizer's quadric error estimates the distance at the vertices, it does not bound
+  // it; 1.87x measured here, docs/rendering.md). Facets that face inwards are folds, except
+  // slivers (area under 1% of the longest edge squared, which cover no texel): at most 0.5%.
+  float worst = 0.0f;
+  int flipped = 0;
+  for (std::size_t t = 0; t < lod.mesh.indices.size(); t += 3) {
+    const glm::vec3 a = lod.mesh.positions[lod.mesh.indices[t]];
+    const glm::vec3 b = lod.mesh.positions[lod.mesh.indices[t + 1]];
+    const glm::vec3 c = lod.mesh.positions[lod.mesh.indices[t + 2]];
+    EXPECT_NEAR(glm::length(a), 1.0f, 1e-5f);
+    constexpr int K = 8;
+    for (int i = 0; i <= K; ++i)
+      for (int j = 0; i + j <= K; ++j) {
+        const glm::vec3 p = a + (b - a) * (float(i) / K) + (c - a) * (float(j) / K);
+        worst = std::max(worst, 1.0f - glm::length(p));
+      }
+    const glm::vec3 n = glm::cross(b - a, c - a);
+    const float longest = std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)});
+    if (glm::length(n) > 0.02f * longest * longest && glm::dot(n, a + b + c) <= 0.0f) ++flipped;
+  }
+  EXPECT_LE(flipped, static_cast<int>(lod.mesh.triangle_count() / 200));
+  EXPECT_LE(worst, 2.5f * tolerance);
+  EXPECT_GT(worst, 0.1f * tolerance);  // it did use the room it had
+}
+
+TEST(MeshClosure, ClosedMeshesAreCulledOpenOnesAreNot) {
+  EXPECT_EQ(mesh_closure(make_box(glm::vec3(1.0f, 2.0f, 0.5f))), Closure::Outward);
+  Mesh inward = cube_sphere(2);
+  EXPECT_EQ(mesh_closure(inward), Closure::Outward);
+  for (std::size_t t = 0; t < inward.indices.size(); t += 3)
+    std::swap(inward.indices[t + 1], inward.indices[t + 2]);
+  EXPECT_EQ(mesh_closure(inward), Closure::Inward);
+  EXPECT_EQ(mesh_closure(grid(4)), Closure::Open);
+  EXPECT_EQ(mesh_closure(make_plane(1.0f, 1.0f)), Closure::Open);
+  // One triangle removed opens it; one flipped makes its orientation inconsistent.
+  Mesh holed = cube_sphere(1);
+  holed.indices.resize(holed.indices.size() - 3);
+  EXPECT_EQ(mesh_closure(holed), Closure::Open);
+  Mesh flipped = cube_sphere(1);
+  std::swap(flipped.indices[1], flipped.indices[2]);
+  EXPECT_EQ(mesh_closure(flipped), Closure::Open);
+  EXPECT_EQ(mesh_closure(Mesh{}), Closure::Open);
+}
+
+TEST(CasterLod, OpenMeshKeepsItsBorder) {
+  Mesh g = grid(100);  // flat: every interior vertex can go
+  const EdgeCount before = count_edges(g);
+  const CasterLod lod = make_caster_lod(g, 1e-3f);
+  ASSERT_TRUE(lod.reduced);
+  EXPECT_LT(lod.mesh.triangle_count(), g.triangle_count() / 10);
+  const EdgeCount after = count_edges(lod.mesh);
+  EXPECT_GT(after.boundary, 0u);
+  EXPECT_LE(after.boundary, before.boundary);
+  EXPECT_EQ(after.over, 0u);
+  // The border's corners stay where they were: the bounds are the source's.
+  EXPECT_EQ(lod.mesh.min_corner(), g.min_corner());
+  EXPECT_EQ(lod.mesh.max_corner(), g.max_corner());
+}
+
+TEST(CasterLod, SmallMeshesStayWhole) {
+  // Under kMinLodTriangles: drawn as they are.
+  const CasterLod box = make_caster_lod(make_box(glm::vec3(1.0f)), 0.1f);
+  EXPECT_FALSE(box.reduced);
+  EXPECT_TRUE(box.mesh.positions.empty());
+  // Big enough, but coarse for the bound: no collapse fits under it, nothing is gained.
+  const Mesh coarse = weld_positions(make_sphere(1.0f, 96));
+  ASSERT_GE(coarse.triangle_count(), kMinLodTriangles);
+  const CasterLod kept = make_caster_lod(coarse, 1e-6f);
+  EXPECT_FALSE(kept.reduced);
+  // Off.
+  EXPECT_FALSE(make_caster_lod(weld_positions(make_sphere(1.0f, 256)), 0.0f).reduced);
+}
+
+TEST(CasterLod, CacheSharesOneLodPerMeshAndToleranceStep) {
+  const Mesh sphere = weld_positions(make_sphere(1.0f, 200));
+  const auto a = cached_caster_lod(sphere, 0.004f);
+  const auto b = cached_caster_lod(sphere, 0.0041f);  // same step of 2^(1/4)
+  const auto c = cached_caster_lod(sphere, 0.008f);
+  EXPECT_EQ(a.get(), b.get());
+  EXPECT_NE(a.get(), c.get());
+  // Rounded down: never looser than asked.
+  EXPECT_LE(a->tolerance, 0.004f);
+  EXPECT_GT(a->tolerance, 0.004f / std::exp2(0.25f));
+  EXPECT_LT(c->mesh.triangle_count(), a->mesh.triangle_count());
+}
+
+TEST(CasterLod, ToleranceIsTheFinestTexelOverTheCasters) {
+  LightPart sun;
+  sun.directional = true;
+  sun.direction = {0.0f, -1.0f, 0.0f};
+  const PartGpu ortho = fit_part(sun, glm::vec3(0.0f), 1.0f, 1024);
+  EXPECT_NEAR(caster_tolerance({ortho}, 0.5f), 0.5f * 2.0f * 1.02f / 1024.0f, 1e-7f);
+  LightPart point;
+  point.position = {0.0f, 4.0f, 0.0f};
+  point.direction = {0.0f, -1.0f, 0.0f};
+  const PartGpu near_part = fit_part(point, glm::vec3(0.0f), 1.0f, 1024);
+  point.position = {0.0f, 8.0f, 0.0f};
+  const PartGpu far_part = fit_part(point, glm::vec3(0.0f), 1.0f, 1024);
+  // At the near plane (distance - radius) the cone's width is 2 (d - r) tan(asin(r / d)).
+  const float r = 1.02f, d = 4.0f;
+  const float texel = 2.0f * (d - r) * std::tan(std::asin(r / d)) / 1024.0f;
+  EXPECT_NEAR(caster_tolerance({near_part, far_part}, 1.0f), texel, 1e-6f);
+  EXPECT_EQ(caster_tolerance({near_part}, 0.0f), 0.0f);
+}
+
+// A 0.25 m sphere of ~130K triangles 0.5 m over the plane, as a mesh file, under a 0.8 m light.
+Scene fine_sphere_scene(const test::TempDir& dir, float lod) {
+  const auto file = dir / "fine_sphere.ply";
+  if (!std::filesystem::exists(file)) write_ply(file, make_sphere(0.25f, 360), "test sphere");
+  Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, "sampled");
+  s.objects[0].shape = Object::Shape::Mesh;
+  s.objects[0].mesh = file;
+  s.render.shadow_lod = lod;
+  return s;
+}
+
+TEST(ShadowLod, ShadowOfTheReducedCasterMatchesTheFullOne) {
+  test::gl_context();
+  test::TempDir dir("fss_lod");
+  Renderer full(fine_sphere_scene(dir, 0.0f));
+  Renderer reduced(fine_sphere_scene(dir, 0.5f));
+  EXPECT_EQ(full.stats().caster_triangles, full.stats().caster_source_triangles);
+  EXPECT_EQ(full.stats().lod_tolerance, 0.0f);
+  EXPECT_GT(reduced.stats().lod_tolerance, 0.0f);
+  EXPECT_LT(reduced.stats().caster_triangles * 4, reduced.stats().caster_source_triangles);
+  const Frame a = full.render(), b = reduced.render();
+  double sum = 0.0, worst = 0.0;
+  int changed = 0;
+  for (std::size_t i = 0; i < a.shadow.size(); ++i) {
+    const double d = std::abs(a.shadow[i] - b.shadow[i]);
+    sum += d;
+    worst = std::max(worst, d);
+    changed += d > 1e-6;
+  }
+  // Half a texel moves a part's shadow edge by at most about one bilinear tap.
+  EXPECT_LT(sum / a.shadow.size(), 1e-3);
+  EXPECT_LT(worst, 0.1);
+  // Where every part is seen or none is, LOD or not, the ends are exact.
+  for (std::size_t i = 0; i < a.shadow.size(); ++i)
+    if (a.visibility[i] == 1.0f && b.visibility[i] != 1.0f) ASSERT_GT(a.shadow[i] + b.shadow[i], 0.0f);
+  RecordProperty("changed_pixels", changed);
+}
+
+TEST(ShadowMapsReuse, CameraOnlyChangesKeepTheMapsLightChangesRedoThem) {
+  test::gl_context();
+  Scene s = test::sphere_over_plane(64, 0.5f, 0.25f, 0.8f, 4, "sampled");
+  Renderer r(s);
+  EXPECT_EQ(r.stats().shadow_passes, 0u);
+  const Frame first = r.render();
+  EXPECT_EQ(r.stats().shadow_passes, 1u);
+  Camera c = s.camera;
+  c.position.x += 0.3f;
+  r.set_camera(c);
+  r.render();
+  r.set_camera(s.camera);
+  const Frame again = r.render();
+  EXPECT_EQ(r.stats().shadow_passes, 1u);
+  EXPECT_EQ(first.shadow, again.shadow);  // reused maps give the same picture
+  r.invalidate_shadows();
+  r.render();
+  EXPECT_EQ(r.stats().shadow_passes, 2u);
+
+  // A moved light: refitted maps, rendered again, the shadow moves with it.
+  std::vector<Light> lights = s.lights;
+  lights[0].center.x += 0.4f;
+  r.set_lights(lights);
+  const Frame moved = r.render();
+  EXPECT_EQ(r.stats().shadow_passes, 3u);
+  EXPECT_EQ(r.stats().parts, 4);
+  EXPECT_NE(moved.shadow, first.shadow);
+  // The same as a renderer made for those lights from the start.
+  Scene s2 = s;
+  s2.lights = lights;
+  Renderer fresh(s2);
+  EXPECT_EQ(fresh.render().shadow, moved.shadow);
+
+  // Another part count rebuilds the technique: 16 maps from now on.
+  lights[0].parts = 16;
+  r.set_lights(lights);
+  r.render();
+  EXPECT_EQ(r.stats().parts, 16);
+  EXPECT_EQ(r.stats().shadow_passes, 4u);
+  // Lights that give no parts are refused and the old ones stay.
+  EXPECT_THROW(r.set_lights({}), InputError);
+  EXPECT_EQ(r.stats().parts, 16);
+  r.render();
+  EXPECT_EQ(r.stats().shadow_passes, 4u);
+}
+
+}  // namespace
+}  // namespace fss
