@@ -335,10 +335,20 @@ TEST(ArVideo, CliRendersEveryFrameAndHoldsTheLostOnes) {
                            "[[object]]\nshape = \"sphere\"\nradius = 0.02\nposition = [0.1, 0.02, 0.06]\n") +
                    kLight);
   const fs::path out = dir.path() / "out.mp4", pose = dir.path() / "pose.json";
-  CliRun r = run_cli("ar " + q(scene) + " --video " + q(clip) + " --intrinsics " + q(calib) +
+  CliRun r = run_cli("-v ar " + q(scene) + " --video " + q(clip) + " --intrinsics " + q(calib) +
                   " -o " + q(out) + " --pose-out " + q(pose));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("target lost"), std::string::npos) << r.err;
+  // Only the camera moves: the shadow maps are rendered once for the 17 drawn frames, or every
+  // frame when asked (--redraw-shadows).
+  EXPECT_NE(r.err.find("shadow-map passes: 1\n"), std::string::npos) << r.err;
+  {
+    const fs::path again = dir.path() / "again.mp4";
+    CliRun rr = run_cli("-v ar " + q(scene) + " --video " + q(clip) + " --intrinsics " + q(calib) +
+                        " -o " + q(again) + " --redraw-shadows");
+    ASSERT_EQ(rr.code, 0) << rr.err;
+    EXPECT_NE(rr.err.find("shadow-map passes: 17 (--redraw-shadows)"), std::string::npos) << rr.err;
+  }
   cv::VideoCapture cap(out.string(), cv::CAP_FFMPEG);
   ASSERT_TRUE(cap.isOpened());
   int n = 0;

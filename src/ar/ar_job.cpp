@@ -251,7 +251,12 @@ ArResult run_video(const ArJob& job) {
       rec.tvec = tvec;
       renderer.set_camera(ar_camera(scene.camera, k, rvec, tvec));
       renderer.set_background(rgb.ptr<std::uint8_t>(), W, H);
+      if (job.redraw_shadows) renderer.invalidate_shadows();
+      const auto r0 = std::chrono::steady_clock::now();
       Frame f = renderer.render();
+      result.render_ms +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - r0).count();
+      ++result.drawn;
       cv::Mat comp(H, W, CV_8UC3, f.composite.data());
       cv::cvtColor(comp, out_bgr, cv::COLOR_RGB2BGR);
     }
@@ -270,6 +275,8 @@ ArResult run_video(const ArJob& job) {
     }
   }
   encoder.finish();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.shadow_passes = renderer.stats().shadow_passes;
   if (!job.pose_out.empty()) write_pose_json(job.pose_out, name, k, records, fps);
   return result;
 }

@@ -21,6 +21,7 @@ namespace {
 
 struct ArArgs {
   std::string scene, output, image, video, intrinsics, pose_out, env;
+  bool redraw_shadows = false;
 };
 
 std::string clock_text(double s) {
@@ -79,6 +80,7 @@ void run(const ArArgs& a) {
   }
   job.output = a.output;
   job.pose_out = a.pose_out;
+  job.redraw_shadows = a.redraw_shadows;
   const bool video = !ar.video.empty();
   if (video && fs::path(a.output).extension() != ".mp4")
     throw InputError(fmt::format("-o {}: a video is written as MP4, expected a .mp4 name", a.output));
@@ -99,9 +101,15 @@ void run(const ArArgs& a) {
     throw;
   }
   if (tty && video) std::fputc('\n', stderr);
-  if (video)
+  if (video) {
     spdlog::info("{} frames: {} tracked, {} with a kept pose, {} photo alone; codec {}", r.frames,
                  r.tracked, r.held, r.frames - r.tracked - r.held, r.codec);
+    spdlog::info("{:.2f} frames per second ({:.1f} s); rendering {:.1f} ms a drawn frame; "
+                 "shadow-map passes: {}{}",
+                 r.seconds > 0 ? r.frames / r.seconds : 0.0, r.seconds,
+                 r.drawn > 0 ? r.render_ms / r.drawn : 0.0, r.shadow_passes,
+                 a.redraw_shadows ? " (--redraw-shadows)" : "");
+  }
   else if (!r.poses.empty())
     spdlog::info("reprojection RMS {:.3f} px", r.poses.front().rms_px);
   std::cout << a.output << "\n";
@@ -125,6 +133,9 @@ void add_ar_command(CLI::App& app) {
   cmd->add_option("--env", a->env,
                   "light the scene from an HDR panorama (.exr/.hdr, median cut; docs/lighting.md) "
                   "instead of its [[light]] tables");
+  cmd->add_flag("--redraw-shadows", a->redraw_shadows,
+                "video: re-render the shadow maps every frame (the paper's frame) instead of "
+                "keeping them while only the camera moves; for comparing frame rates");
 
   auto s = std::make_shared<std::tuple<std::string, std::string, std::string, SyntheticVideo>>();
   CLI::App* synth = cmd->add_subcommand(

@@ -17,6 +17,7 @@ void add_eval_command(CLI::App& app) {
   auto techniques = std::make_shared<std::string>("hard,pcf,pcss,sampled:16,sampled:64,fuzzy:16");
   auto out = std::make_shared<std::string>();
   auto ref_samples = std::make_shared<int>(0);
+  auto lod_texels = std::make_shared<float>(0.0f);
   CLI::App* cmd = app.add_subcommand(
       "eval", "measure techniques against the ray-traced reference: results.csv/.md, heat maps, plots");
   cmd->add_option("scenes", *scenes, "scene files (TOML)")->required();
@@ -28,11 +29,16 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--frames", opt->frames, "timed frames per technique (median)")->capture_default_str();
   cmd->add_flag("--reference-noise", opt->reference_noise,
                 "also render each reference with a second seed and report its noise (reference_noise.csv)");
+  auto* lod = cmd->add_option("--shadow-lod", *lod_texels,
+                              "override every scene's render.shadow_lod (texels, 0 = full casters) "
+                              "for the GPU techniques")
+                  ->check(CLI::Range(0.0f, 8.0f));
   cmd->add_flag("--no-plots", [opt](std::int64_t) { opt->plots = false; }, "skip the gnuplot plots");
   cmd->add_option("-o,--output,--out", *out,
                   "output folder (created; the reference cache lives in OUT/cache; --out: older name)")
       ->required();
   cmd->callback([=] {
+    if (lod->count() > 0) opt->shadow_lod = *lod_texels;
     for (auto& s : *scenes) opt->scenes.emplace_back(s);
     opt->techniques.clear();
     std::string t = *techniques;

@@ -367,6 +367,7 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
       Scene& s = p.scene;
       s.render.technique = spec.name;
       if (spec.parts > 0) s.render.parts = spec.parts;
+      if (opt.shadow_lod) s.render.shadow_lod = *opt.shadow_lod;
       // A shipped system's name ("fuzzy:16@paper-minmax") as it is; a file relative to here.
       if (!spec.fis.empty()) s.render.technique_options.set("fis", fis_value_from_command_line(spec.fis));
       Renderer renderer(std::move(p));

@@ -122,6 +122,9 @@ struct ArJob {
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to stop a video cleanly
   // Called after each video frame: frames done, frames in all (0 = unknown), seconds spent.
   std::function<void(int, int, double)> progress;
+  // Video: re-render the shadow maps every frame instead of keeping them while only the camera
+  // moves (the light and objects of an AR scene stand still); for timing comparisons.
+  bool redraw_shadows = false;
 };
 struct ArResult {
   int frames = 0;            // frames written
@@ -130,6 +133,12 @@ struct ArResult {
   bool interrupted = false;  // stopped by *stop; the output is still complete and playable
   std::string codec;         // video: the FourCC used
   std::vector<PoseMeasurement> poses;  // one per frame
+  // Video: wall seconds of the whole loop (read, track, render, encode), frames drawn with
+  // objects, the time Renderer::render took for them, and shadow passes rendered.
+  double seconds = 0.0;
+  int drawn = 0;
+  double render_ms = 0.0;
+  std::uint64_t shadow_passes = 0;
 };
 // Throws InputError (target not found in a photo, unreadable input, bad calibration) before
 // anything is written.

@@ -85,6 +85,9 @@ struct EvalOptions {
   // Also render each reference with a second seed and report its noise (reference_noise):
   // results.md's scene headings and reference_noise.csv. Doubles the reference time.
   bool reference_noise = false;
+  // Overrides every scene's render.shadow_lod (texels; 0 = full casters) for the GPU
+  // techniques, to measure what the shadow level of detail changes. The reference is exact.
+  std::optional<float> shadow_lod;
 };
 
 struct EvalRow {
