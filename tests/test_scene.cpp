@@ -483,7 +483,8 @@ TEST(SceneLoad, MissingSceneFileThrowsInputErrorNamingIt) {
 }
 
 // Every scene shipped in the repository parses and its geometry builds. Scenes may use the
-// CGAL meshes of data/ (git-ignored); those are skipped where the meshes are absent.
+// CGAL meshes of data/ or the models `fss bench` builds in out/ (both git-ignored); those are
+// skipped where the meshes are absent.
 TEST(SceneExamples, EveryRepositorySceneParses) {
   const fs::path root = fs::path(FSS_SOURCE_DIR) / "scenes";
   int parsed = 0, skipped = 0;
@@ -498,7 +499,9 @@ TEST(SceneExamples, EveryRepositorySceneParses) {
     } catch (const fss::InputError& e) {
       const std::string msg = e.what();
       const std::string data = (fs::path(FSS_SOURCE_DIR) / "data").lexically_normal().string();
-      if (msg.find("file not found: " + data) != std::string::npos) {
+      const std::string out = (fs::path(FSS_SOURCE_DIR) / "out").lexically_normal().string();
+      if (msg.find("file not found: " + data) != std::string::npos ||
+          msg.find("file not found: " + out) != std::string::npos) {
         ++skipped;
         continue;
       }

@@ -44,41 +44,6 @@ std::string utc_now() {
   return buf;
 }
 
-// The model stands on the receiver at the origin, one unit tall, seen from the front and
-// above at 1280x720 like an AR view of a table top; the rect light is up and to the left so
-// the shadow falls beside the model, in view.
-Scene bench_scene(const BenchOptions& o, const std::filesystem::path& mesh,
-                  const std::string& technique) {
-  // NAME[:PARTS][@FIS] as fss eval takes it: "sampled:64", "fuzzy:4", "fuzzy@paper".
-  const TechniqueSpec spec = parse_technique_spec(technique);
-  Scene s;
-  s.file = "bench";
-  s.render.width = o.width;
-  s.render.height = o.height;
-  s.render.technique = spec.name;
-  if (!spec.fis.empty()) s.render.technique_options.set("fis", fis_value_from_command_line(spec.fis));
-  s.render.ambient = 0.3f;
-  s.render.shadow_map_size = o.shadow_map_size;
-  s.camera.position = {0.0f, 1.3f, 2.6f};
-  s.camera.target = {0.3f, 0.4f, 0.0f};
-  s.camera.fov_y = 40.0f;
-  s.background.color = {0.62f, 0.58f, 0.52f};  // a neutral table-top colour
-  s.receiver.size = {8.0f, 8.0f};
-  Light light;
-  light.type = Light::Type::Rect;
-  light.center = {-1.6f, 3.0f, 1.2f};
-  light.normal = glm::normalize(glm::vec3(0.0f, 0.5f, 0.0f) - light.center);
-  light.size = {1.0f, 1.0f};
-  light.parts = spec.parts > 0 ? spec.parts : o.parts;
-  s.lights.push_back(light);
-  Object obj;
-  obj.mesh = mesh;
-  obj.fit_height = 1.0f;
-  obj.color = {0.8f, 0.78f, 0.74f};
-  s.objects.push_back(obj);
-  return s;
-}
-
 // A colour and depth framebuffer of the benchmark's size: the frames are drawn here and
 // never read back, so that the timed loop is the renderer's work alone.
 struct OffscreenTarget {
@@ -143,6 +108,41 @@ BuiltModel build_model(const BenchModelSpec& spec, std::size_t target, const Ben
 }
 
 }  // namespace
+
+// The model stands on the receiver at the origin, one unit tall, seen from the front and
+// above at 1280x720 like an AR view of a table top; the rect light is up and to the left so
+// the shadow falls beside the model, in view.
+Scene bench_scene(const BenchOptions& o, const std::filesystem::path& mesh,
+                  const std::string& technique) {
+  // NAME[:PARTS][@FIS] as fss eval takes it: "sampled:64", "fuzzy:4", "fuzzy@paper".
+  const TechniqueSpec spec = parse_technique_spec(technique);
+  Scene s;
+  s.file = "bench";
+  s.render.width = o.width;
+  s.render.height = o.height;
+  s.render.technique = spec.name;
+  if (!spec.fis.empty()) s.render.technique_options.set("fis", fis_value_from_command_line(spec.fis));
+  s.render.ambient = 0.3f;
+  s.render.shadow_map_size = o.shadow_map_size;
+  s.camera.position = {0.0f, 1.3f, 2.6f};
+  s.camera.target = {0.3f, 0.4f, 0.0f};
+  s.camera.fov_y = 40.0f;
+  s.background.color = {0.62f, 0.58f, 0.52f};  // a neutral table-top colour
+  s.receiver.size = {8.0f, 8.0f};
+  Light light;
+  light.type = Light::Type::Rect;
+  light.center = {-1.6f, 3.0f, 1.2f};
+  light.normal = glm::normalize(glm::vec3(0.0f, 0.5f, 0.0f) - light.center);
+  light.size = {1.0f, 1.0f};
+  light.parts = spec.parts > 0 ? spec.parts : o.parts;
+  s.lights.push_back(light);
+  Object obj;
+  obj.mesh = mesh;
+  obj.fit_height = 1.0f;
+  obj.color = {0.8f, 0.78f, 0.74f};
+  s.objects.push_back(obj);
+  return s;
+}
 
 std::string cpu_description() {
   std::ifstream in("/proc/cpuinfo");

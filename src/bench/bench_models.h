@@ -8,6 +8,8 @@
 #include <string>
 
 #include "fss/mesh.h"
+#include "fss/scene.h"
+#include "fss/tools/bench.h"
 
 namespace fss {
 
@@ -38,5 +40,11 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const std::s
 // Returns false when the file is missing or not a PLY.
 bool read_ply_header(const std::filesystem::path& path, std::string& comment,
                      std::size_t& faces);
+
+// The scene `fss bench` times: `mesh` standing on the receiver, one unit tall, at the options'
+// size, under one 1 x 1 rect light of o.parts parts (or the spec's), with the technique spec
+// NAME[:PARTS][@FIS]. The minimal-pass program in bench/ draws the same scene.
+Scene bench_scene(const BenchOptions& o, const std::filesystem::path& mesh,
+                  const std::string& technique);
 
 }  // namespace fss

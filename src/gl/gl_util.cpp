@@ -1,5 +1,7 @@
 #include "gl/gl_util.h"
 
+#include <meshoptimizer.h>
+
 #include <algorithm>
 #include <cstring>
 
@@ -76,6 +78,18 @@ Program make_program(const std::vector<ShaderStage>& stages, const std::string& 
   return program;
 }
 
+namespace {
+// The triangles reordered for the post-transform vertex cache (meshoptimizer's Forsyth-style
+// optimiser): each vertex is shaded about once instead of up to six times. Same triangles,
+// same winding; only the draw order changes.
+std::vector<std::uint32_t> cache_ordered(const Mesh& mesh) {
+  std::vector<std::uint32_t> out(mesh.indices.size());
+  meshopt_optimizeVertexCache(out.data(), mesh.indices.data(), mesh.indices.size(),
+                              mesh.positions.size());
+  return out;
+}
+}  // namespace
+
 GpuMesh upload_mesh(const Mesh& mesh) {
   GpuMesh g;
   constexpr int kFloats = 8;
@@ -93,7 +107,8 @@ GpuMesh upload_mesh(const Mesh& mesh) {
   g.vertices = Buffer(ids[0]);
   g.indices = Buffer(ids[1]);
   glNamedBufferStorage(ids[0], interleaved.size() * sizeof(float), interleaved.data(), 0);
-  glNamedBufferStorage(ids[1], mesh.indices.size() * sizeof(std::uint32_t), mesh.indices.data(), 0);
+  const std::vector<std::uint32_t> order = cache_ordered(mesh);
+  glNamedBufferStorage(ids[1], order.size() * sizeof(std::uint32_t), order.data(), 0);
   GLuint vao;
   glCreateVertexArrays(1, &vao);
   g.vao = VertexArray(vao);
@@ -117,7 +132,8 @@ GpuMesh upload_positions(const Mesh& mesh) {
   g.vertices = Buffer(ids[0]);
   g.indices = Buffer(ids[1]);
   glNamedBufferStorage(ids[0], mesh.positions.size() * sizeof(glm::vec3), mesh.positions.data(), 0);
-  glNamedBufferStorage(ids[1], mesh.indices.size() * sizeof(std::uint32_t), mesh.indices.data(), 0);
+  const std::vector<std::uint32_t> order = cache_ordered(mesh);
+  glNamedBufferStorage(ids[1], order.size() * sizeof(std::uint32_t), order.data(), 0);
   GLuint vao;
   glCreateVertexArrays(1, &vao);
   g.vao = VertexArray(vao);
