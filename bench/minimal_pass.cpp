@@ -74,24 +74,6 @@ void main() {
 }
 )";
 
-struct Target {
-  GLuint fbo = 0, color = 0, depth = 0;
-  Target(int w, int h) {
-    glCreateRenderbuffers(1, &color);
-    glNamedRenderbufferStorage(color, GL_SRGB8_ALPHA8, w, h);
-    glCreateRenderbuffers(1, &depth);
-    glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT24, w, h);
-    glCreateFramebuffers(1, &fbo);
-    glNamedFramebufferRenderbuffer(fbo, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
-    glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-  }
-  ~Target() {
-    glDeleteFramebuffers(1, &fbo);
-    glDeleteRenderbuffers(1, &color);
-    glDeleteRenderbuffers(1, &depth);
-  }
-};
-
 template <class F>
 double median_ms(int frames, F&& draw) {
   std::vector<double> ms;
@@ -128,7 +110,7 @@ int main(int argc, char** argv) {
   }
   try {
     fss::HeadlessContext context;
-    Target target(o.width, o.height);
+    fss::OffscreenTarget target(o.width, o.height);
 
     // The minimal pass, on fss's own shadow maps of the same scene.
     fss::Scene scene = fss::bench_scene(o, model, "sampled");

@@ -44,30 +44,6 @@ std::string utc_now() {
   return buf;
 }
 
-// A colour and depth framebuffer of the benchmark's size: the frames are drawn here and
-// never read back, so that the timed loop is the renderer's work alone.
-struct OffscreenTarget {
-  GLuint fbo = 0, color = 0, depth = 0;
-  OffscreenTarget(int w, int h) {
-    glCreateRenderbuffers(1, &color);
-    glNamedRenderbufferStorage(color, GL_SRGB8_ALPHA8, w, h);
-    glCreateRenderbuffers(1, &depth);
-    glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT24, w, h);
-    glCreateFramebuffers(1, &fbo);
-    glNamedFramebufferRenderbuffer(fbo, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
-    glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-    if (glCheckNamedFramebufferStatus(fbo, GL_DRAW_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw RuntimeError(fmt::format("bench: the {}x{} offscreen framebuffer is incomplete", w, h));
-  }
-  ~OffscreenTarget() {
-    glDeleteFramebuffers(1, &fbo);
-    glDeleteRenderbuffers(1, &color);
-    glDeleteRenderbuffers(1, &depth);
-  }
-  OffscreenTarget(const OffscreenTarget&) = delete;
-  OffscreenTarget& operator=(const OffscreenTarget&) = delete;
-};
-
 struct BuiltModel {
   std::filesystem::path file;
   std::size_t triangles = 0;
@@ -108,6 +84,24 @@ BuiltModel build_model(const BenchModelSpec& spec, std::size_t target, const Ben
 }
 
 }  // namespace
+
+OffscreenTarget::OffscreenTarget(int w, int h) {
+  glCreateRenderbuffers(1, &color);
+  glNamedRenderbufferStorage(color, GL_SRGB8_ALPHA8, w, h);
+  glCreateRenderbuffers(1, &depth);
+  glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT24, w, h);
+  glCreateFramebuffers(1, &fbo);
+  glNamedFramebufferRenderbuffer(fbo, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+  glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  if (glCheckNamedFramebufferStatus(fbo, GL_DRAW_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw RuntimeError(fmt::format("bench: the {}x{} offscreen framebuffer is incomplete", w, h));
+}
+
+OffscreenTarget::~OffscreenTarget() {
+  glDeleteFramebuffers(1, &fbo);
+  glDeleteRenderbuffers(1, &color);
+  glDeleteRenderbuffers(1, &depth);
+}
 
 // The model stands on the receiver at the origin, one unit tall, seen from the front and
 // above at 1280x720 like an AR view of a table top; the rect light is up and to the left so

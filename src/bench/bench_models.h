@@ -41,6 +41,17 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const std::s
 bool read_ply_header(const std::filesystem::path& path, std::string& comment,
                      std::size_t& faces);
 
+// A colour and depth framebuffer of the benchmark's size (sRGB colour, 24-bit depth): frames
+// are drawn here and never read back, so that a timed loop is the renderer's work alone. Needs
+// a current GL context; throws RuntimeError when incomplete.
+struct OffscreenTarget {
+  unsigned fbo = 0, color = 0, depth = 0;
+  OffscreenTarget(int width, int height);
+  ~OffscreenTarget();
+  OffscreenTarget(const OffscreenTarget&) = delete;
+  OffscreenTarget& operator=(const OffscreenTarget&) = delete;
+};
+
 // The scene `fss bench` times: `mesh` standing on the receiver, one unit tall, at the options'
 // size, under one 1 x 1 rect light of o.parts parts (or the spec's), with the technique spec
 // NAME[:PARTS][@FIS]. The minimal-pass program in bench/ draws the same scene.
