@@ -1,7 +1,9 @@
 // fss_viewer SCENE.toml: the renderer inside an ordinary GLFW/OpenGL app, as an AR or graphics
-// developer would embed it. Drag with the left mouse button to orbit, scroll to zoom, keys
-// 1/2/3 switch hard/sampled/fuzzy, Esc quits. The window's own context does all the drawing;
-// fss only needs it to be current.
+// developer would embed it. Drag with the left mouse button to orbit, scroll to zoom, the
+// arrow keys move the first light (Page Up/Down: up and down), keys 1/2/3 switch
+// hard/sampled/fuzzy, Esc quits. The window's own context does all the drawing; fss only needs
+// it to be current. Orbiting keeps the shadow maps (Renderer::set_camera); moving the light
+// re-renders them (Renderer::set_lights): the title shows how many shadow passes ran.
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
 
@@ -27,6 +29,9 @@ struct Orbit {
   }
 };
 Orbit g_orbit;
+// Light moves asked for by key presses since the last frame (world units), from the key
+// callback so that short presses are not missed between polls.
+glm::vec3 g_light_move{0.0f};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -81,6 +86,20 @@ int main(int argc, char** argv) {
     g_orbit.radius = glm::max(0.2f, g_orbit.radius * static_cast<float>(std::pow(0.9, dy)));
   });
 
+  glfwSetKeyCallback(win, [](GLFWwindow*, int key, int, int action, int) {
+    if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
+    constexpr float kStep = 0.05f;
+    switch (key) {
+      case GLFW_KEY_LEFT: g_light_move.x -= kStep; break;
+      case GLFW_KEY_RIGHT: g_light_move.x += kStep; break;
+      case GLFW_KEY_UP: g_light_move.z -= kStep; break;
+      case GLFW_KEY_DOWN: g_light_move.z += kStep; break;
+      case GLFW_KEY_PAGE_UP: g_light_move.y += kStep; break;
+      case GLFW_KEY_PAGE_DOWN: g_light_move.y -= kStep; break;
+      default: break;
+    }
+  });
+
   int code = 0;
   try {
     auto renderer = std::make_unique<fss::Renderer>(scene);
@@ -93,14 +112,21 @@ int main(int argc, char** argv) {
           scene.render.technique = names[k];
           renderer = std::make_unique<fss::Renderer>(scene);
         }
+      if (g_light_move != glm::vec3(0.0f) && !scene.lights.empty()) {
+        scene.lights[0].center += g_light_move;
+        g_light_move = glm::vec3(0.0f);
+        renderer->set_lights(scene.lights);
+      }
       int w, h;
       glfwGetFramebufferSize(win, &w, &h);
       renderer->set_camera(g_orbit.apply(scene.camera));
       renderer->draw(0, w, h, true);
       const auto& st = renderer->stats();
-      char title[160];
-      std::snprintf(title, sizeof title, "fss viewer: %s, %d parts, shadow %.2f ms, main %.2f ms",
-                    st.technique.c_str(), st.parts, st.gpu.shadow_ms, st.gpu.main_ms);
+      char title[200];
+      std::snprintf(title, sizeof title,
+                    "fss viewer: %s, %d parts, shadow %.2f ms, main %.2f ms, %llu shadow passes",
+                    st.technique.c_str(), st.parts, st.gpu.shadow_ms, st.gpu.main_ms,
+                    static_cast<unsigned long long>(st.shadow_passes));
       glfwSetWindowTitle(win, title);
       glfwSwapBuffers(win);
     }
