@@ -118,7 +118,10 @@ int main(int argc, char** argv) {
     const auto parts = fss::split_lights(scene.lights, o.parts);
     fss::ShadowMapOptions mo;
     mo.size = o.shadow_map_size;
-    fss::ShadowMaps maps(parts, prepared.geometry.caster_center, prepared.geometry.caster_radius, mo);
+    fss::CasterBounds bounds{prepared.geometry.caster_center, prepared.geometry.caster_radius, {}};
+    for (const auto& item : prepared.geometry.items)
+      bounds.points.insert(bounds.points.end(), item.mesh.positions.begin(), item.mesh.positions.end());
+    fss::ShadowMaps maps(parts, bounds, mo);
     std::vector<fss::gl::GpuMesh> meshes;
     std::vector<const fss::gl::GpuMesh*> casters;
     for (const auto& item : prepared.geometry.items) meshes.push_back(fss::gl::upload_mesh(item.mesh));

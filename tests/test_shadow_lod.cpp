@@ -7,6 +7,7 @@
 #include <map>
 #include <utility>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
 #include "bench/bench_models.h"
@@ -15,6 +16,7 @@
 #include "fss/mesh.h"
 #include "fss/renderer.h"
 #include "shadowmaps/caster_lod.h"
+#include "shadowmaps/shadow_maps.h"
 #include "test_util.h"
 
 namespace fss {
@@ -183,6 +185,54 @@ TEST(CasterLod, ToleranceIsTheFinestTexelOverTheCasters) {
   const float texel = 2.0f * (d - r) * std::tan(std::asin(r / d)) / 1024.0f;
   EXPECT_NEAR(caster_tolerance({near_part, far_part}, 1.0f), texel, 1e-6f);
   EXPECT_EQ(caster_tolerance({near_part}, 0.0f), 0.0f);
+}
+
+// The casters' vertices of an elongated box, seen from `part`: every one inside the map with at
+// least the 4-texel margin, and texels finer than the bounding sphere's.
+void expect_tight_fit(const LightPart& part) {
+  Mesh box = make_box(glm::vec3(2.0f, 0.2f, 0.3f));
+  box.transform(glm::translate(glm::mat4(1.0f), glm::vec3(0.3f, 0.2f, -0.1f)));
+  CasterBounds b;
+  b.center = 0.5f * (box.min_corner() + box.max_corner());
+  b.radius = 0.5f * glm::length(box.max_corner() - box.min_corner());
+  b.points = box.positions;
+  constexpr int size = 512;
+  const PartGpu sphere = fit_part(part, b.center, b.radius, size);
+  const PartGpu tight = fit_part(part, b, size);
+  EXPECT_LT(tight.params.z, 0.9f * sphere.params.z);
+  EXPECT_GT(caster_coverage(tight, b), caster_coverage(sphere, b));
+  const float margin = 4.0f / size - 1e-5f;
+  for (const glm::vec3& p : b.points) {
+    const glm::vec4 clip = tight.view_proj * glm::vec4(p, 1.0f);
+    ASSERT_GT(clip.w, 0.0f);
+    const glm::vec3 ndc = glm::vec3(clip) / clip.w;
+    const glm::vec2 uv = glm::vec2(ndc) * 0.5f + 0.5f;
+    EXPECT_GE(uv.x, margin);
+    EXPECT_GE(uv.y, margin);
+    EXPECT_LE(uv.x, 1.0f - margin);
+    EXPECT_LE(uv.y, 1.0f - margin);
+    EXPECT_GT(ndc.z, -1.0f);  // between the near and far planes
+    EXPECT_LT(ndc.z, 1.0f);
+  }
+  // The texel per unit depth is what the frustum's width says (square texels).
+  EXPECT_EQ(tight.params.x, sphere.params.x);
+  EXPECT_EQ(tight.params.w, sphere.params.w);
+}
+
+TEST(PartFit, FrustaHoldEveryCasterTightly) {
+  LightPart point;
+  point.position = {-0.4f, 2.5f, 0.6f};
+  point.direction = {0.0f, -1.0f, 0.0f};
+  expect_tight_fit(point);
+  LightPart sun;
+  sun.directional = true;
+  sun.direction = glm::normalize(glm::vec3(0.3f, -1.0f, 0.2f));
+  expect_tight_fit(sun);
+  // A sphere's own projection is no smaller than its bounding cone: the cone stays.
+  const Mesh ball = make_sphere(0.5f, 48);
+  CasterBounds b{glm::vec3(0.0f), 0.5f, ball.positions};
+  const PartGpu a = fit_part(point, b, 512), c = fit_part(point, b.center, b.radius, 512);
+  EXPECT_NEAR(a.params.z, c.params.z, 0.02f * c.params.z);
 }
 
 // A 0.25 m sphere of ~130K triangles 0.5 m over the plane, as a mesh file, under a 0.8 m light.

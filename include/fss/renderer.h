@@ -55,6 +55,9 @@ struct RenderStats {
   std::size_t shadow_map_bytes = 0;   // the depth texture array
   int parts = 0;                      // number of shadow maps (n)
   int shadow_map_size = 0;            // side of each map, texels (after the memory cap)
+  // Texels used: the mean over the parts of the fraction of a map that the casters' projected
+  // bounding rectangle covers (each frustum is a square fitted around that projection).
+  float map_coverage = 0.0f;
   std::string layered_path;           // "ARB_shader_viewport_layer_array" or "geometry shader"
   std::string technique;
   std::string gl_renderer;

@@ -94,15 +94,15 @@ void run_render_job(const RenderJob& job) {
         "technique        {}\n"
         "renderer         {}\n"
         "light parts      {} ({} layered path)\n"
-        "shadow maps      {} x {}^2 DEPTH32F = {:.1f} MiB\n"
+        "shadow maps      {} x {}^2 DEPTH32F = {:.1f} MiB, casters cover {:.0f}% of each\n"
         "triangles        {} in the scene, {} drawn (shadow pass draws casters once per part)\n"
         "shadow casters   {} triangles per part of {} ({})\n"
         "gpu shadow pass  {:.3f} ms\n"
         "gpu main pass    {:.3f} ms\n"
         "readback (cpu)   {:.3f} ms\n",
         s.technique, s.gl_renderer, s.parts, s.layered_path, s.parts, s.shadow_map_size,
-        s.shadow_map_bytes / (1024.0 * 1024.0), s.scene_triangles, s.triangles_drawn,
-        s.caster_triangles, s.caster_source_triangles,
+        s.shadow_map_bytes / (1024.0 * 1024.0), 100.0 * s.map_coverage, s.scene_triangles,
+        s.triangles_drawn, s.caster_triangles, s.caster_source_triangles,
         s.lod_tolerance > 0.0f
             ? fmt::format("level of detail within {:.3g} world units, {:.0f} ms", s.lod_tolerance, s.lod_ms)
             : std::string("level of detail off"),

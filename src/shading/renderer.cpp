@@ -165,6 +165,7 @@ struct Renderer::Impl {
   // The objects' world-space meshes: the casters' level of detail is remade from them when the
   // lights move (the maps' texels change size).
   SceneGeometry geometry;
+  CasterBounds caster_bounds;  // what every part's frustum is fitted to
   RenderStats stats;
   std::unique_ptr<Technique> technique;
   std::unique_ptr<ShadowMaps> maps;
@@ -344,6 +345,9 @@ struct Renderer::Impl {
     stats.triangles_drawn = stats.caster_triangles * maps->count() + stats.scene_triangles +
                             receiver_triangles;
     stats.shadow_map_bytes = maps->bytes();
+    double coverage = 0.0;
+    for (const PartGpu& p : maps->parts()) coverage += caster_coverage(p, caster_bounds);
+    stats.map_coverage = maps->count() > 0 ? static_cast<float>(coverage / maps->count()) : 0.0f;
     stats.parts = maps->count();
     stats.shadow_map_size = maps->size();
     stats.layered_path = maps->path();
@@ -356,8 +360,7 @@ struct Renderer::Impl {
     mo.size = scene.render.shadow_map_size;
     if (const char* gs = std::getenv("FSS_FORCE_GEOMETRY_SHADER"); gs && *gs && *gs != '0')
       mo.force_geometry_shader = true;
-    maps = std::make_unique<ShadowMaps>(technique->parts(scene), geometry.caster_center,
-                                        geometry.caster_radius, mo);
+    maps = std::make_unique<ShadowMaps>(technique->parts(scene), caster_bounds, mo);
     build_casters(geometry);
     technique->prepare(scene);
     if (technique->needs_depth_bounds()) maps->enable_depth_bounds();
@@ -513,6 +516,12 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
                                  s.scene.file.string(), ro.msaa, max_samples));
   s.geometry = std::move(prepared.geometry);
   const SceneGeometry& geo = s.geometry;
+  s.caster_bounds.center = geo.caster_center;
+  s.caster_bounds.radius = geo.caster_radius;
+  for (const auto& item : geo.items)
+    if (item.cast_shadows)
+      s.caster_bounds.points.insert(s.caster_bounds.points.end(), item.mesh.positions.begin(),
+                                    item.mesh.positions.end());
   s.white = gl::upload_srgb_texture(Image{1, 1, 3, {255, 255, 255}});
   std::map<const Image*, GLuint> uploaded;  // a file's texture is shared by its parts and copies
   for (auto& item : geo.items) {
@@ -619,7 +628,7 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
     std::vector<LightPart> parts = s.technique->parts(s.scene);
     if (parts.empty()) throw InputError("set_lights: the lights give no light parts");
     if (static_cast<int>(parts.size()) == s.maps->count()) {
-      s.maps->refit(parts, s.geometry.caster_center, s.geometry.caster_radius);
+      s.maps->refit(parts, s.caster_bounds);
       s.build_casters(s.geometry);  // the texels changed size: maybe another LOD step
     } else {
       // A new part count: the technique (a fuzzy system is chosen by it) and its programs too.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <spdlog/spdlog.h>
@@ -16,52 +17,134 @@ glm::vec3 any_perpendicular(const glm::vec3& d) {
 }
 }  // namespace
 
-PartGpu fit_part(const LightPart& part, const glm::vec3& center, float radius_in, int size) {
+namespace {
+
+// The casters' projected bounds in the part's view: for a perspective view, x/z and y/z of
+// every vertex (the tangents of its angles off the axis), for an orthographic one x and y.
+// False when a vertex is not in front of the part (then only the sphere can be used).
+struct Bounds2 {
+  glm::vec2 lo{std::numeric_limits<float>::max()}, hi{std::numeric_limits<float>::lowest()};
+};
+bool project_bounds(const glm::mat4& view, bool perspective, const std::vector<glm::vec3>& points,
+                    float min_depth, Bounds2& b) {
+  if (points.empty()) return false;
+  for (const glm::vec3& p : points) {
+    const glm::vec3 v = glm::vec3(view * glm::vec4(p, 1.0f));
+    const float z = -v.z;  // GL view space looks down -z
+    if (perspective && !(z > min_depth)) return false;
+    const glm::vec2 q = perspective ? glm::vec2(v.x, v.y) / z : glm::vec2(v.x, v.y);
+    b.lo = glm::min(b.lo, q);
+    b.hi = glm::max(b.hi, q);
+  }
+  return true;
+}
+
+// The square around `b` with a margin: 1% of its side plus 4 texels, so that filter taps at
+// the casters' rim stay inside the map.
+void square_around(const Bounds2& b, int size, glm::vec2& centre, float& half) {
+  centre = 0.5f * (b.lo + b.hi);
+  const float side = std::max(b.hi.x - b.lo.x, b.hi.y - b.lo.y);
+  half = 0.5f * side * 1.01f / (1.0f - 8.0f / static_cast<float>(std::max(size, 16)));
+}
+
+}  // namespace
+
+PartGpu fit_part(const LightPart& part, const glm::vec3& center, float radius, int size) {
+  return fit_part(part, CasterBounds{center, radius, {}}, size);
+}
+
+PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size) {
   PartGpu g{};
   g.color = glm::vec4(part.color, part.sub_light_size);
+  const glm::vec3 center = casters.center;
   // A little margin so that casters on the sphere's rim are not clipped by rounding.
-  float radius = std::max(radius_in * 1.02f, 1e-4f);
+  float radius = std::max(casters.radius * 1.02f, 1e-4f);
   if (part.directional) {
     glm::vec3 dir = glm::normalize(part.direction);
     glm::vec3 eye = center - dir * (2.0f * radius);
     glm::mat4 view = glm::lookAt(eye, center, any_perpendicular(dir));
     float n = radius, f = 3.0f * radius;
-    glm::mat4 proj = glm::ortho(-radius, radius, -radius, radius, n, f);
+    // The sphere's square, or the casters' own projection where that is smaller.
+    glm::vec2 c(0.0f);
+    float half = radius;
+    Bounds2 b;
+    if (project_bounds(view, false, casters.points, 0.0f, b)) {
+      glm::vec2 tc;
+      float th;
+      square_around(b, size, tc, th);
+      if (th < half) {
+        c = tc;
+        half = th;
+      }
+    }
+    glm::mat4 proj = glm::ortho(c.x - half, c.x + half, c.y - half, c.y + half, n, f);
     g.view_proj = proj * view;
     g.origin = glm::vec4(eye, 0.0f);
     g.forward = glm::vec4(dir, part.weight);
-    g.params = glm::vec4(n, f, 2.0f * radius / size, 2.0f * radius);
+    g.params = glm::vec4(n, f, 2.0f * half / size, 2.0f * radius);
     return g;
   }
   glm::vec3 to_c = center - part.position;
   float d = glm::length(to_c);
   glm::vec3 fwd;
   float half_angle, n, f;
+  glm::vec2 c(0.0f);
+  float half;  // tangent of the frustum's half-width
   if (d > radius * 1.05f) {
     // The cone from the part that just holds the casters' sphere: every ray from the part to a
-    // shadowed point crosses a caster, so it lies inside; outside it nothing is shadowed.
+    // shadowed point crosses a caster, so it lies inside; outside it nothing is shadowed. The
+    // casters' own projection is usually smaller (a sphere's square holds a tall model's
+    // outline with much room to spare): the frustum is then the square around that.
     fwd = to_c / d;
     half_angle = std::asin(std::min(radius / d, 0.999f));
     n = std::max(d - radius, d * 1e-3f);
     f = d + radius;
+    half = std::tan(half_angle);
+    const glm::mat4 view = glm::lookAt(part.position, part.position + fwd, any_perpendicular(fwd));
+    Bounds2 b;
+    if (project_bounds(view, true, casters.points, 0.5f * n, b)) {
+      glm::vec2 tc;
+      float th;
+      square_around(b, size, tc, th);
+      if (th < half) {
+        c = tc;
+        half = th;
+      }
+    }
   } else {
     // The part sits among the casters: look the way the light faces with a wide frustum.
     fwd = glm::normalize(part.direction);
     half_angle = glm::radians(75.0f);
     n = radius * 1e-3f;
     f = d + radius;
+    half = std::tan(half_angle);
   }
   glm::mat4 view = glm::lookAt(part.position, part.position + fwd, any_perpendicular(fwd));
-  glm::mat4 proj = glm::perspective(2.0f * half_angle, 1.0f, n, f);
+  glm::mat4 proj = glm::frustum((c.x - half) * n, (c.x + half) * n, (c.y - half) * n,
+                                (c.y + half) * n, n, f);
   g.view_proj = proj * view;
   g.origin = glm::vec4(part.position, 1.0f);
   g.forward = glm::vec4(fwd, part.weight);
-  g.params = glm::vec4(n, f, 2.0f * std::tan(half_angle) / size, 0.0f);
+  g.params = glm::vec4(n, f, 2.0f * half / size, 0.0f);
   return g;
 }
 
-ShadowMaps::ShadowMaps(const std::vector<LightPart>& parts, const glm::vec3& caster_center,
-                       float caster_radius, const ShadowMapOptions& options) {
+float caster_coverage(const PartGpu& part, const CasterBounds& casters) {
+  if (casters.points.empty()) return 0.0f;
+  glm::vec2 lo(1.0f), hi(0.0f);
+  for (const glm::vec3& p : casters.points) {
+    const glm::vec4 clip = part.view_proj * glm::vec4(p, 1.0f);
+    if (!(clip.w > 0.0f)) return 0.0f;
+    const glm::vec2 uv = glm::vec2(clip) / clip.w * 0.5f + 0.5f;
+    lo = glm::min(lo, uv);
+    hi = glm::max(hi, uv);
+  }
+  const glm::vec2 e = glm::clamp(hi, 0.0f, 1.0f) - glm::clamp(lo, 0.0f, 1.0f);
+  return std::max(e.x, 0.0f) * std::max(e.y, 0.0f);
+}
+
+ShadowMaps::ShadowMaps(const std::vector<LightPart>& parts, const CasterBounds& casters,
+                       const ShadowMapOptions& options) {
   if (parts.empty()) throw InputError("the scene's lights give no light parts");
   GLint max_layers = 0, max_size = 0;
   glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
@@ -76,7 +159,7 @@ ShadowMaps::ShadowMaps(const std::vector<LightPart>& parts, const glm::vec3& cas
   if (size_ != options.size)
     spdlog::warn("shadow maps: {} parts of {}^2 exceed {} MiB; using {}^2", parts.size(),
                  options.size, options.max_bytes >> 20, size_);
-  for (const auto& p : parts) parts_.push_back(fit_part(p, caster_center, caster_radius, size_));
+  for (const auto& p : parts) parts_.push_back(fit_part(p, casters, size_));
 
   GLuint id;
   glCreateBuffers(1, &id);
@@ -112,13 +195,12 @@ ShadowMaps::ShadowMaps(const std::vector<LightPart>& parts, const glm::vec3& cas
                                  {GL_FRAGMENT_SHADER, {"src/shadowmaps/shadow_depth.frag"}}});
 }
 
-void ShadowMaps::refit(const std::vector<LightPart>& parts, const glm::vec3& caster_center,
-                       float caster_radius) {
+void ShadowMaps::refit(const std::vector<LightPart>& parts, const CasterBounds& casters) {
   if (parts.size() != parts_.size())
     throw RuntimeError(fmt::format("shadow maps: refit with {} parts, made for {}", parts.size(),
                                    parts_.size()));
   for (std::size_t i = 0; i < parts.size(); ++i)
-    parts_[i] = fit_part(parts[i], caster_center, caster_radius, size_);
+    parts_[i] = fit_part(parts[i], casters, size_);
   glNamedBufferSubData(ssbo_.get(), 0, parts_.size() * sizeof(PartGpu), parts_.data());
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // The n parts' shadow maps: one depth texture array, one layer per part, rendered in a single
-// instanced layered pass per mesh. Each part's frustum is fitted around the shadow casters.
+// instanced layered pass per mesh. Each part's frustum is fitted tightly around the shadow
+// casters' projection.
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -19,8 +20,24 @@ struct PartGpu {
   glm::vec4 color;    // rgb light colour, w the part's sub-light width (LightPart)
 };
 
-// Fits the shadow camera of `part` around the casters' bounding sphere for a size x size map.
+// What the parts' frusta must hold: the casters' bounding sphere and, when known, their
+// vertices (world space), whose projection the frusta are fitted to.
+struct CasterBounds {
+  glm::vec3 center{0.0f};
+  float radius = 0.0f;
+  std::vector<glm::vec3> points;  // every caster vertex; empty = the sphere alone
+};
+
+// Fits the shadow camera of `part` for a size x size map: a square frustum around the casters'
+// projection as seen from the part (the smallest square holding every projected vertex, plus a
+// margin), or around their bounding sphere where that is smaller or no vertices are given.
+// Off-centre where the casters' projection is; the map's texels stay square (params.z).
+PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size);
 PartGpu fit_part(const LightPart& part, const glm::vec3& center, float radius, int size);
+
+// The fraction of a part's map that the casters' projected bounding rectangle covers, for
+// `--stats` ("texels used"): 1 would be a map filled edge to edge.
+float caster_coverage(const PartGpu& part, const CasterBounds& casters);
 
 struct ShadowMapOptions {
   int size = 1024;                  // requested side of each map, texels
@@ -30,10 +47,10 @@ struct ShadowMapOptions {
 
 class ShadowMaps {
  public:
-  ShadowMaps(const std::vector<LightPart>& parts, const glm::vec3& caster_center,
-             float caster_radius, const ShadowMapOptions& options);
+  ShadowMaps(const std::vector<LightPart>& parts, const CasterBounds& casters,
+             const ShadowMapOptions& options);
   // Refits the same number of parts (lights moved); the next render() uses them.
-  void refit(const std::vector<LightPart>& parts, const glm::vec3& caster_center, float caster_radius);
+  void refit(const std::vector<LightPart>& parts, const CasterBounds& casters);
   // Renders every caster into every layer. Polygon offset: slope-scaled and constant bias.
   void render(const std::vector<const gl::GpuMesh*>& casters, float bias_slope, float bias_constant);
 
