@@ -47,6 +47,21 @@ void square_around(const Bounds2& b, int size, glm::vec2& centre, float& half) {
   half = 0.5f * side * 1.01f / (1.0f - 8.0f / static_cast<float>(std::max(size, 16)));
 }
 
+// Replaces the square (centre c, half-width `half`) by the one around the casters' projection
+// where that is smaller.
+void tighten(const glm::mat4& view, bool perspective, const std::vector<glm::vec3>& points,
+             float min_depth, int size, glm::vec2& c, float& half) {
+  Bounds2 b;
+  if (!project_bounds(view, perspective, points, min_depth, b)) return;
+  glm::vec2 tc;
+  float th;
+  square_around(b, size, tc, th);
+  if (th < half) {
+    c = tc;
+    half = th;
+  }
+}
+
 }  // namespace
 
 PartGpu fit_part(const LightPart& part, const glm::vec3& center, float radius, int size) {
@@ -67,16 +82,7 @@ PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size) {
     // The sphere's square, or the casters' own projection where that is smaller.
     glm::vec2 c(0.0f);
     float half = radius;
-    Bounds2 b;
-    if (project_bounds(view, false, casters.points, 0.0f, b)) {
-      glm::vec2 tc;
-      float th;
-      square_around(b, size, tc, th);
-      if (th < half) {
-        c = tc;
-        half = th;
-      }
-    }
+    tighten(view, false, casters.points, 0.0f, size, c, half);
     glm::mat4 proj = glm::ortho(c.x - half, c.x + half, c.y - half, c.y + half, n, f);
     g.view_proj = proj * view;
     g.origin = glm::vec4(eye, 0.0f);
@@ -101,16 +107,7 @@ PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size) {
     f = d + radius;
     half = std::tan(half_angle);
     const glm::mat4 view = glm::lookAt(part.position, part.position + fwd, any_perpendicular(fwd));
-    Bounds2 b;
-    if (project_bounds(view, true, casters.points, 0.5f * n, b)) {
-      glm::vec2 tc;
-      float th;
-      square_around(b, size, tc, th);
-      if (th < half) {
-        c = tc;
-        half = th;
-      }
-    }
+    tighten(view, true, casters.points, 0.5f * n, size, c, half);
   } else {
     // The part sits among the casters: look the way the light faces with a wide frustum.
     fwd = glm::normalize(part.direction);
