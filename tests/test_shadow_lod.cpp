@@ -4,6 +4,7 @@
 // maps can resolve, and the renderer counts its shadow passes.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <utility>
 
@@ -17,6 +18,7 @@
 #include "fss/renderer.h"
 #include "shadowmaps/caster_lod.h"
 #include "shadowmaps/shadow_maps.h"
+#include "shadowmaps/shadow_region.h"
 #include "test_util.h"
 
 namespace fss {
@@ -317,6 +319,64 @@ TEST(ShadowMapsReuse, CameraOnlyChangesKeepTheMapsLightChangesRedoThem) {
   EXPECT_EQ(r.stats().parts, 16);
   r.render();
   EXPECT_EQ(r.stats().shadow_passes, 4u);
+}
+
+// The receiver skips the technique where no shadow can fall: every output is the same as with
+// the technique run everywhere, for every technique (their filters reach differently far).
+TEST(ShadowRegion, SkippingTheLitReceiverChangesNoPixel) {
+  test::gl_context();
+  for (const char* technique : {"hard", "sampled", "pcf", "pcss", "fuzzy"}) {
+    SCOPED_TRACE(technique);
+    Scene s = test::sphere_over_plane(96, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
+    s.render.shadow_map_size = 256;
+    ::setenv("FSS_NO_REGION_CULL", "1", 1);
+    const Frame full = Renderer(s).render();
+    ::unsetenv("FSS_NO_REGION_CULL");
+    Renderer culling(s);
+    const Frame culled = culling.render();
+    // The region is smaller than the 4 m plane in view: there was something to skip.
+    EXPECT_GT(culling.stats().shadow_region_w, 0.0f);
+    EXPECT_LT(culling.stats().shadow_region_w, 3.0f);
+    EXPECT_EQ(full.shadow, culled.shadow);
+    EXPECT_EQ(full.visibility, culled.visibility);
+    EXPECT_EQ(full.distance, culled.distance);
+    EXPECT_EQ(full.composite, culled.composite);
+    // The view (4 m of a 4 m plane) holds lit receiver beyond the region: it did skip some.
+    int lit = 0;
+    for (std::size_t i = 0; i < full.shadow.size(); ++i) lit += full.mask[i] && full.shadow[i] == 0.0f;
+    EXPECT_GT(lit, static_cast<int>(full.shadow.size() / 4));
+  }
+}
+
+TEST(ShadowRegion, BoundsHoldTheShadowAndRefuseLightsBelowTheCasters) {
+  Receiver plane;
+  plane.size = {10.0f, 10.0f};
+  const Mesh box = make_box(glm::vec3(0.4f));
+  CasterBounds b{glm::vec3(0.0f, 0.5f, 0.0f), 0.35f, {}};
+  for (glm::vec3 p : box.positions) b.points.push_back(p + glm::vec3(0.0f, 0.5f, 0.0f));
+  LightPart part;
+  part.position = {0.5f, 2.0f, 0.0f};
+  part.sub_light_size = 0.2f;
+  const PartGpu g = fit_part(part, b, 512);
+  ShadowRegion r;
+  ASSERT_TRUE(receiver_shadow_region(plane, {g}, b, 1.0f, 1.5f, r));
+  // The hard shadow of the box's corners from the part's centre lies inside.
+  for (const glm::vec3& X : b.points) {
+    const glm::vec3 P = part.position + (X - part.position) * (part.position.y / (part.position.y - X.y));
+    const glm::vec2 q(glm::dot(P - r.origin, r.u), glm::dot(P - r.origin, r.v));
+    EXPECT_GE(q.x, r.lo.x);
+    EXPECT_GE(q.y, r.lo.y);
+    EXPECT_LE(q.x, r.hi.x);
+    EXPECT_LE(q.y, r.hi.y);
+  }
+  // Not the whole plane: the shadow falls on the far side of the box from the light.
+  EXPECT_LT(r.hi.x - r.lo.x, 3.0f);
+  // A light below the casters' top gives no bound.
+  part.position = {2.0f, 0.6f, 0.0f};
+  EXPECT_FALSE(receiver_shadow_region(plane, {fit_part(part, b, 512)}, b, 1.0f, 1.5f, r));
+  // An unknown filter reach gives none either.
+  part.position = {0.5f, 2.0f, 0.0f};
+  EXPECT_FALSE(receiver_shadow_region(plane, {g}, b, -1.0f, 1.5f, r));
 }
 
 }  // namespace

@@ -58,6 +58,10 @@ struct RenderStats {
   // Texels used: the mean over the parts of the fraction of a map that the casters' projected
   // bounding rectangle covers (each frustum is a square fitted around that projection).
   float map_coverage = 0.0f;
+  // The plane receiver's region where a shadow can fall (width x height in the plane, world
+  // units); outside it the receiver's pixels skip the technique. 0 x 0 when not bounded (a
+  // depth receiver, a light below the casters' top, a technique of unknown filter reach).
+  float shadow_region_w = 0.0f, shadow_region_h = 0.0f;
   std::string layered_path;           // "ARB_shader_viewport_layer_array" or "geometry shader"
   std::string technique;
   std::string gl_renderer;

@@ -97,6 +97,7 @@ void run_render_job(const RenderJob& job) {
         "shadow maps      {} x {}^2 DEPTH32F = {:.1f} MiB, casters cover {:.0f}% of each\n"
         "triangles        {} in the scene, {} drawn (shadow pass draws casters once per part)\n"
         "shadow casters   {} triangles per part of {} ({})\n"
+        "receiver         {}\n"
         "gpu shadow pass  {:.3f} ms\n"
         "gpu main pass    {:.3f} ms\n"
         "readback (cpu)   {:.3f} ms\n",
@@ -106,6 +107,10 @@ void run_render_job(const RenderJob& job) {
         s.lod_tolerance > 0.0f
             ? fmt::format("level of detail within {:.3g} world units, {:.0f} ms", s.lod_tolerance, s.lod_ms)
             : std::string("level of detail off"),
+        s.shadow_region_w > 0.0f
+            ? fmt::format("technique run only in the {:.3g} x {:.3g} region a shadow can reach",
+                          s.shadow_region_w, s.shadow_region_h)
+            : std::string("technique run on every pixel"),
         s.gpu.shadow_ms, s.gpu.main_ms, s.gpu.readback_ms);
   }
 }

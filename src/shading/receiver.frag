@@ -4,12 +4,21 @@
 in vec3 v_world;
 in vec3 v_normal;
 uniform float u_ambient;
+// Where on the plane any shadow can fall (shadowmaps/shadow_region.cpp): outside that
+// rectangle every part is seen with certainty, and the technique would give exactly what is
+// written here (shadow 0, visibility 1, distance 1: no blocked part), so it is not run.
+uniform bool u_region_cull;
+uniform vec3 u_region_origin, u_region_u, u_region_v;
+uniform vec4 u_region;  // lo.x, lo.y, hi.x, hi.y in the plane's axes
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_aov;  // shadow, visibility, distance, mask
 void main() {
   vec3 N = normalize(v_normal);
-  float shadow, visibility, distance;
-  fss_technique(v_world, N, shadow, visibility, distance);
+  float shadow = 0.0, visibility = 1.0, distance = 1.0;
+  vec3 d = v_world - u_region_origin;
+  vec2 q = vec2(dot(d, u_region_u), dot(d, u_region_v));
+  bool lit = u_region_cull && (any(lessThan(q, u_region.xy)) || any(greaterThan(q, u_region.zw)));
+  if (!lit) fss_technique(v_world, N, shadow, visibility, distance);
   o_color = vec4(vec3(1.0 - (1.0 - u_ambient) * shadow), 1.0);
   o_aov = vec4(shadow, visibility, distance, 1.0);
 }

@@ -19,6 +19,7 @@
 #include "gl/gl_util.h"
 #include "shadowmaps/caster_lod.h"
 #include "shadowmaps/shadow_maps.h"
+#include "shadowmaps/shadow_region.h"
 #include "techniques/technique.h"
 
 namespace fss {
@@ -166,6 +167,9 @@ struct Renderer::Impl {
   // lights move (the maps' texels change size).
   SceneGeometry geometry;
   CasterBounds caster_bounds;  // what every part's frustum is fitted to
+  // Where on a plane receiver a shadow can fall; outside it the receiver skips the technique.
+  bool region_cull = false;
+  ShadowRegion region;
   RenderStats stats;
   std::unique_ptr<Technique> technique;
   std::unique_ptr<ShadowMaps> maps;
@@ -345,6 +349,14 @@ struct Renderer::Impl {
     stats.triangles_drawn = stats.caster_triangles * maps->count() + stats.scene_triangles +
                             receiver_triangles;
     stats.shadow_map_bytes = maps->bytes();
+    // A depth receiver is no plane; FSS_NO_REGION_CULL=1 turns the cull off (tests compare).
+    const char* off = std::getenv("FSS_NO_REGION_CULL");
+    region_cull = scene.receiver.depth.empty() && !(off && *off && *off != '0') &&
+                  receiver_shadow_region(scene.receiver, maps->parts(), caster_bounds,
+                                         technique->filter_reach_texels(maps->size()),
+                                         scene.render.normal_offset, region);
+    stats.shadow_region_w = region_cull ? std::max(region.hi.x - region.lo.x, 0.0f) : 0.0f;
+    stats.shadow_region_h = region_cull ? std::max(region.hi.y - region.lo.y, 0.0f) : 0.0f;
     double coverage = 0.0;
     for (const PartGpu& p : maps->parts()) coverage += caster_coverage(p, caster_bounds);
     stats.map_coverage = maps->count() > 0 ? static_cast<float>(coverage / maps->count()) : 0.0f;
@@ -470,6 +482,13 @@ struct Renderer::Impl {
       glBlendFunci(0, GL_DST_COLOR, GL_ZERO);
       glDisablei(GL_BLEND, 1);
       bind_shadowing(receiver_program.get(), vp);
+      const GLuint rp = receiver_program.get();
+      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_region_cull"), region_cull);
+      glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_origin"), 1, glm::value_ptr(region.origin));
+      glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_u"), 1, glm::value_ptr(region.u));
+      glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_v"), 1, glm::value_ptr(region.v));
+      glProgramUniform4f(rp, glGetUniformLocation(rp, "u_region"), region.lo.x, region.lo.y,
+                         region.hi.x, region.hi.y);
       glBindVertexArray(receiver.vao.get());
       glDrawElements(GL_TRIANGLES, receiver.index_count, GL_UNSIGNED_INT, nullptr);
     }

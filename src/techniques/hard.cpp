@@ -20,6 +20,8 @@ class Hard final : public Technique {
     return parts;
   }
   std::vector<std::string> shader_files() const override { return {"src/techniques/sampled.glsl"}; }
+  // One bilinear 2x2 comparison per part (visibility.glsl).
+  float filter_reach_texels(int) const override { return 1.0f; }
 };
 }  // namespace
 std::unique_ptr<Technique> make_hard_technique(const Parameters&) { return std::make_unique<Hard>(); }

@@ -42,6 +42,8 @@ class Pcf final : public Technique {
     glProgramUniform1f(program, glGetUniformLocation(program, "fss_pcf_radius"), radius_);
   }
   std::string describe() const override { return fmt::format("pcf (16 taps, {} texels)", radius_); }
+  // The kernel's radius plus the bilinear footprint of its taps.
+  float filter_reach_texels(int) const override { return radius_ + 1.0f; }
 
  private:
   float radius_;

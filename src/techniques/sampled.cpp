@@ -11,6 +11,8 @@ class Sampled final : public Technique {
     return split_lights(scene.lights, scene.render.parts.value_or(0));
   }
   std::vector<std::string> shader_files() const override { return {"src/techniques/sampled.glsl"}; }
+  // One bilinear 2x2 comparison per part (visibility.glsl).
+  float filter_reach_texels(int) const override { return 1.0f; }
 };
 }  // namespace
 std::unique_ptr<Technique> make_sampled_technique(const Parameters&) {

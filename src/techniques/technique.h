@@ -36,6 +36,11 @@ class Technique {
   // True when its shaders read the depth-bounds pyramid (fss_depth_bounds); known after
   // prepare(). The renderer then builds it after every shadow pass.
   virtual bool needs_depth_bounds() const { return false; }
+  // How far from a part's hard shadow edge, in texels of a map of side `map_size`, the
+  // technique's lookups can find a blocker (its widest filter or search, plus the bilinear
+  // footprint). The renderer skips the technique on receiver points farther than that from
+  // every shadow (shadowmaps/shadow_region.h). Negative: unknown, never skipped.
+  virtual float filter_reach_texels(int /*map_size*/) const { return -1.0f; }
   // Parts from the technique's own parameters, for the stats line ("16 parts").
   virtual std::string describe() const { return name(); }
 };

@@ -1,0 +1,84 @@
+#include "shadowmaps/shadow_region.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "fss/lights.h"
+
+namespace fss {
+
+bool receiver_shadow_region(const Receiver& receiver, const std::vector<PartGpu>& parts,
+                            const CasterBounds& casters, float reach_texels, float normal_offset,
+                            ShadowRegion& region) {
+  if (parts.empty() || casters.points.empty() || !(reach_texels >= 0.0f)) return false;
+  const glm::vec3 n = glm::normalize(receiver.normal);
+  region.origin = receiver.point;
+  light_axes(n, region.u, region.v);
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+  for (const glm::vec3& p : casters.points) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  glm::vec3 box[8];
+  for (int k = 0; k < 8; ++k)
+    box[k] = glm::vec3(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z);
+  const float plane = glm::dot(n, receiver.point);
+  float top = std::numeric_limits<float>::lowest();  // the casters' highest point over the plane
+  for (const glm::vec3& c : box) top = std::max(top, glm::dot(n, c) - plane);
+  if (top <= 0.0f) {
+    // Every caster lies on or under the plane: nothing above it to cast onto it.
+    region.lo = region.hi = glm::vec2(0.0f);
+    return true;
+  }
+  glm::vec2 rlo(std::numeric_limits<float>::max()), rhi(std::numeric_limits<float>::lowest());
+  float margin = 0.0f;
+  auto add = [&](const glm::vec3& P, const PartGpu& part) {
+    const glm::vec3 d = P - region.origin;
+    const glm::vec2 q(glm::dot(d, region.u), glm::dot(d, region.v));
+    rlo = glm::min(rlo, q);
+    rhi = glm::max(rhi, q);
+    // A texel there: per unit depth along the part's axis (perspective) or everywhere.
+    const bool perspective = part.origin.w > 0.5f;
+    const float depth = perspective ? std::max(glm::dot(P - glm::vec3(part.origin), glm::vec3(part.forward)), 0.0f) : 1.0f;
+    margin = std::max(margin, part.params.z * depth);
+  };
+  for (const PartGpu& part : parts) {
+    const float half = 0.75f * part.color.w;  // a ball of the sub-light width holds its square
+    if (part.origin.w > 0.5f) {
+      // A positional part: its sub-light's bounding box corners, each above every box corner.
+      const glm::vec3 c(part.origin);
+      for (int k = 0; k < 8; ++k) {
+        const glm::vec3 L = c + half * glm::vec3(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
+        const float hl = glm::dot(n, L) - plane;
+        if (!(hl > top * 1.0001f)) return false;
+        for (const glm::vec3& X : box) {
+          const float hx = glm::dot(n, X) - plane;
+          add(L + (X - L) * (hl / (hl - hx)), part);
+        }
+      }
+    } else {
+      // A directional part: directions within its angular width of the travel direction.
+      const glm::vec3 dir = glm::normalize(glm::vec3(part.forward));
+      glm::vec3 a, b;
+      light_axes(dir, a, b);
+      for (int k = 0; k < 4; ++k) {
+        const glm::vec3 D = dir + half * ((k & 1 ? 1.0f : -1.0f) * a + (k & 2 ? 1.0f : -1.0f) * b);
+        const float down = -glm::dot(n, D);
+        if (!(down > 1e-4f * glm::length(D))) return false;  // grazing or from below
+        for (const glm::vec3& X : box) {
+          const float hx = glm::dot(n, X) - plane;
+          add(X + D * (hx / down), part);
+        }
+      }
+    }
+  }
+  // The filters' reach, the normal offset and the bilinear footprint, in texels at the
+  // farthest shadow point's depth (the largest texel any shadowed point sees).
+  margin *= reach_texels + normal_offset + 2.0f;
+  region.lo = rlo - glm::vec2(margin);
+  region.hi = rhi + glm::vec2(margin);
+  return true;
+}
+
+}  // namespace fss
