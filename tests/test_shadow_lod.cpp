@@ -126,6 +126,15 @@ TEST(MeshClosure, ClosedMeshesAreCulledOpenOnesAreNot) {
   std::swap(flipped.indices[1], flipped.indices[2]);
   EXPECT_EQ(mesh_closure(flipped), Closure::Open);
   EXPECT_EQ(mesh_closure(Mesh{}), Closure::Open);
+  // Two closed boxes sharing one edge (four faces there, paired): still closed.
+  Mesh two = make_box(glm::vec3(1.0f));
+  Mesh other = make_box(glm::vec3(1.0f));
+  other.transform(glm::translate(glm::mat4(1.0f), glm::vec3(1.0f, 1.0f, 0.0f)));
+  const auto base = static_cast<std::uint32_t>(two.positions.size());
+  two.positions.insert(two.positions.end(), other.positions.begin(), other.positions.end());
+  two.normals.insert(two.normals.end(), other.normals.begin(), other.normals.end());
+  for (auto i : other.indices) two.indices.push_back(i + base);
+  EXPECT_EQ(mesh_closure(two), Closure::Outward);
 }
 
 TEST(CasterLod, OpenMeshKeepsItsBorder) {

@@ -41,8 +41,9 @@ void compute_vertex_normals(Mesh& mesh);
 // its normals are recomputed (area-weighted) when `normals`, else left empty.
 Mesh weld_positions(const Mesh& mesh, bool normals = true);
 // Whether a mesh encloses a volume, and which way its front faces look: Open unless, welded
-// by position, every edge joins exactly two triangles that run it in opposite directions;
-// then Outward or Inward by the sign of the enclosed volume. A closed mesh never shows its
+// by position, every edge is run as often in one direction as in the other by the triangles
+// that join there (two, or four where two sheets touch); then Outward or Inward by the sign of
+// the enclosed volume. A closed mesh never shows its
 // back faces, so the renderer culls them.
 enum class Closure { Open, Outward, Inward };
 Closure mesh_closure(const Mesh& mesh);

@@ -62,10 +62,16 @@ Closure mesh_closure(const Mesh& mesh) {
       edges.push_back(static_cast<std::uint64_t>(w.indices[t + k]) << 32 |
                       w.indices[t + (k + 1) % 3]);
   std::sort(edges.begin(), edges.end());
-  // Each directed edge once, and its reverse present: closed and consistently oriented.
-  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return Closure::Open;
-  for (const std::uint64_t e : edges)
-    if (!std::binary_search(edges.begin(), edges.end(), (e << 32) | (e >> 32))) return Closure::Open;
+  // Every directed edge as often as its reverse: no border, and the faces on either side of
+  // each edge agree on the orientation. An edge may join four faces (two sheets touching, as
+  // simplification leaves now and then) as long as they pair up.
+  for (auto it = edges.begin(); it != edges.end();) {
+    const auto run = std::upper_bound(it, edges.end(), *it);
+    const std::uint64_t reverse = (*it << 32) | (*it >> 32);
+    const auto back = std::equal_range(edges.begin(), edges.end(), reverse);
+    if (back.second - back.first != run - it) return Closure::Open;
+    it = run;
+  }
   // Signed volume (divergence theorem), relative to the centre so that precision holds.
   const glm::dvec3 o = 0.5 * (glm::dvec3(w.min_corner()) + glm::dvec3(w.max_corner()));
   double volume = 0.0;
