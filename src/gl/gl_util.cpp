@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <initializer_list>
 
 #include <fmt/format.h>
 
@@ -79,19 +80,43 @@ Program make_program(const std::vector<ShaderStage>& stages, const std::string& 
 }
 
 namespace {
-// The triangles reordered for the post-transform vertex cache (meshoptimizer's Forsyth-style
-// optimiser): each vertex is shaded about once instead of up to six times. Same triangles,
-// same winding; only the draw order changes.
-std::vector<std::uint32_t> cache_ordered(const Mesh& mesh) {
-  std::vector<std::uint32_t> out(mesh.indices.size());
-  meshopt_optimizeVertexCache(out.data(), mesh.indices.data(), mesh.indices.size(),
+
+// A vertex buffer of `floats` floats for each of the mesh's vertices, with the attributes `sizes` (floats each,
+// locations 0, 1, ... in order), and the mesh's triangles reordered for the post-transform
+// vertex cache (meshoptimizer's Forsyth-style optimiser): each vertex is shaded about once
+// instead of up to six times. Same triangles, same winding; only the draw order changes.
+GpuMesh upload(const float* vertices, int floats, std::initializer_list<GLint> sizes,
+               const Mesh& mesh) {
+  GpuMesh g;
+  GLuint ids[2];
+  glCreateBuffers(2, ids);
+  g.vertices = Buffer(ids[0]);
+  g.indices = Buffer(ids[1]);
+  glNamedBufferStorage(ids[0], mesh.positions.size() * floats * sizeof(float), vertices, 0);
+  std::vector<std::uint32_t> order(mesh.indices.size());
+  meshopt_optimizeVertexCache(order.data(), mesh.indices.data(), mesh.indices.size(),
                               mesh.positions.size());
-  return out;
+  glNamedBufferStorage(ids[1], order.size() * sizeof(std::uint32_t), order.data(), 0);
+  GLuint vao;
+  glCreateVertexArrays(1, &vao);
+  g.vao = VertexArray(vao);
+  glVertexArrayVertexBuffer(vao, 0, ids[0], 0, floats * sizeof(float));
+  glVertexArrayElementBuffer(vao, ids[1]);
+  GLuint location = 0, offset = 0;
+  for (const GLint size : sizes) {
+    glEnableVertexArrayAttrib(vao, location);
+    glVertexArrayAttribFormat(vao, location, size, GL_FLOAT, GL_FALSE, offset * sizeof(float));
+    glVertexArrayAttribBinding(vao, location, 0);
+    ++location;
+    offset += static_cast<GLuint>(size);
+  }
+  g.index_count = static_cast<GLsizei>(mesh.indices.size());
+  return g;
 }
+
 }  // namespace
 
 GpuMesh upload_mesh(const Mesh& mesh) {
-  GpuMesh g;
   constexpr int kFloats = 8;
   const bool uvs = mesh.uvs.size() == mesh.positions.size();
   std::vector<float> interleaved;
@@ -102,48 +127,13 @@ GpuMesh upload_mesh(const Mesh& mesh) {
     const glm::vec2 t = uvs ? mesh.uvs[i] : glm::vec2(0.0f);
     interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z, t.x, t.y});
   }
-  GLuint ids[2];
-  glCreateBuffers(2, ids);
-  g.vertices = Buffer(ids[0]);
-  g.indices = Buffer(ids[1]);
-  glNamedBufferStorage(ids[0], interleaved.size() * sizeof(float), interleaved.data(), 0);
-  const std::vector<std::uint32_t> order = cache_ordered(mesh);
-  glNamedBufferStorage(ids[1], order.size() * sizeof(std::uint32_t), order.data(), 0);
-  GLuint vao;
-  glCreateVertexArrays(1, &vao);
-  g.vao = VertexArray(vao);
-  glVertexArrayVertexBuffer(vao, 0, ids[0], 0, kFloats * sizeof(float));
-  glVertexArrayElementBuffer(vao, ids[1]);
-  const GLint sizes[3] = {3, 3, 2};
-  const GLuint offsets[3] = {0, 3, 6};
-  for (GLuint a = 0; a < 3; ++a) {
-    glEnableVertexArrayAttrib(vao, a);
-    glVertexArrayAttribFormat(vao, a, sizes[a], GL_FLOAT, GL_FALSE, offsets[a] * sizeof(float));
-    glVertexArrayAttribBinding(vao, a, 0);
-  }
-  g.index_count = static_cast<GLsizei>(mesh.indices.size());
-  return g;
+  return upload(interleaved.data(), kFloats, {3, 3, 2}, mesh);
 }
 
 GpuMesh upload_positions(const Mesh& mesh) {
-  GpuMesh g;
-  GLuint ids[2];
-  glCreateBuffers(2, ids);
-  g.vertices = Buffer(ids[0]);
-  g.indices = Buffer(ids[1]);
-  glNamedBufferStorage(ids[0], mesh.positions.size() * sizeof(glm::vec3), mesh.positions.data(), 0);
-  const std::vector<std::uint32_t> order = cache_ordered(mesh);
-  glNamedBufferStorage(ids[1], order.size() * sizeof(std::uint32_t), order.data(), 0);
-  GLuint vao;
-  glCreateVertexArrays(1, &vao);
-  g.vao = VertexArray(vao);
-  glVertexArrayVertexBuffer(vao, 0, ids[0], 0, sizeof(glm::vec3));
-  glVertexArrayElementBuffer(vao, ids[1]);
-  glEnableVertexArrayAttrib(vao, 0);
-  glVertexArrayAttribFormat(vao, 0, 3, GL_FLOAT, GL_FALSE, 0);
-  glVertexArrayAttribBinding(vao, 0, 0);
-  g.index_count = static_cast<GLsizei>(mesh.indices.size());
-  return g;
+  // glm::vec3 is three tightly packed floats.
+  static_assert(sizeof(glm::vec3) == 3 * sizeof(float));
+  return upload(reinterpret_cast<const float*>(mesh.positions.data()), 3, {3}, mesh);
 }
 
 Texture upload_srgb_texture(const Image& image) {
