@@ -282,6 +282,14 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
   return rep;
 }
 
+namespace {
+// The paper's FPS goes beside the paper's own frame only: its system, maps re-rendered.
+std::string paper_fps_cell(const BenchRow& x) {
+  return x.technique == "fuzzy@paper" && x.maps == "rendered" ? fmt::format("{:.2f}", x.paper_fps)
+                                                               : "";
+}
+}  // namespace
+
 std::string bench_csv(const BenchReport& r) {
   std::string s =
       "model,source,target_triangles,triangles,caster_triangles,technique,parts,maps,width,height,"
@@ -312,11 +320,10 @@ std::string bench_markdown(const BenchReport& r) {
   for (const auto& x : r.rows) {
     const auto paper = static_cast<std::size_t>(
         std::llround(static_cast<double>(x.target_triangles) / o.scale_counts));
-    const bool papers_row = x.technique == "fuzzy@paper" && x.maps == "rendered";
     s += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {} |\n",
                      x.model, x.source, paper, x.triangles, x.caster_triangles, x.technique,
                      x.parts, x.maps, x.frame_ms, x.fps, x.shadow_ms, x.main_ms,
-                     papers_row ? fmt::format("{:.2f}", x.paper_fps) : "");
+                     paper_fps_cell(x));
   }
   s += "\nFrame ms: wall time of one `Renderer::draw` into an offscreen framebuffer plus "
        "`glFinish`; FPS = 1000 / median frame ms. GPU pass times: medians of GL timestamp "
@@ -333,8 +340,7 @@ std::string bench_table(const BenchReport& r) {
     s += fmt::format("{:<9} {:>10} {:>9} {:<14} {:>5} {:<8} {:>10.2f} {:>8.2f} {:>10.2f} {:>10.2f} {:>9}\n",
                      x.model, x.triangles, x.caster_triangles, x.technique, x.parts, x.maps,
                      x.frame_ms, x.fps, x.shadow_ms, x.main_ms,
-                     x.technique == "fuzzy@paper" && x.maps == "rendered"
-                         ? fmt::format("{:.2f}", x.paper_fps) : "");
+                     paper_fps_cell(x));
   return s;
 }
 
