@@ -198,6 +198,20 @@ TEST(CasterLod, ToleranceIsTheFinestTexelOverTheCasters) {
   EXPECT_EQ(caster_tolerance({near_part}, 0.0f), 0.0f);
 }
 
+// The share of `part`'s map that the projection of `points` covers, by projecting each through
+// the part's view_proj (independent of how fit_part measures it).
+float projected_coverage(const PartGpu& part, const std::vector<glm::vec3>& points) {
+  glm::vec2 lo(1.0f), hi(0.0f);
+  for (const glm::vec3& p : points) {
+    const glm::vec4 clip = part.view_proj * glm::vec4(p, 1.0f);
+    const glm::vec2 uv = glm::vec2(clip) / clip.w * 0.5f + 0.5f;
+    lo = glm::min(lo, uv);
+    hi = glm::max(hi, uv);
+  }
+  const glm::vec2 e = glm::clamp(hi, 0.0f, 1.0f) - glm::clamp(lo, 0.0f, 1.0f);
+  return std::max(e.x, 0.0f) * std::max(e.y, 0.0f);
+}
+
 // The casters' vertices of an elongated box, seen from `part`: every one inside the map with at
 // least the 4-texel margin, and texels finer than the bounding sphere's.
 void expect_tight_fit(const LightPart& part) {
@@ -209,9 +223,11 @@ void expect_tight_fit(const LightPart& part) {
   b.points = box.positions;
   constexpr int size = 512;
   const PartGpu sphere = fit_part(part, b.center, b.radius, size);
-  const PartGpu tight = fit_part(part, b, size);
+  float coverage = -1.0f;
+  const PartGpu tight = fit_part(part, b, size, &coverage);
   EXPECT_LT(tight.params.z, 0.9f * sphere.params.z);
-  EXPECT_GT(caster_coverage(tight, b), caster_coverage(sphere, b));
+  EXPECT_GT(projected_coverage(tight, b.points), projected_coverage(sphere, b.points));
+  EXPECT_NEAR(coverage, projected_coverage(tight, b.points), 1e-4f);
   const float margin = 4.0f / size - 1e-5f;
   for (const glm::vec3& p : b.points) {
     const glm::vec4 clip = tight.view_proj * glm::vec4(p, 1.0f);

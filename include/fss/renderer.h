@@ -56,7 +56,8 @@ struct RenderStats {
   int parts = 0;                      // number of shadow maps (n)
   int shadow_map_size = 0;            // side of each map, texels (after the memory cap)
   // Texels used: the mean over the parts of the fraction of a map that the casters' projected
-  // bounding rectangle covers (each frustum is a square fitted around that projection).
+  // bounding rectangle covers (each frustum is a square fitted around that projection; a part
+  // among the casters counts 0).
   float map_coverage = 0.0f;
   // The plane receiver's region where a shadow can fall (width x height in the plane, world
   // units); outside it the receiver's pixels skip the technique. 0 x 0 when not bounded (a

@@ -184,8 +184,10 @@ struct Renderer::Impl {
   std::vector<gl::Texture> textures;
   gl::Texture white;
   std::vector<const gl::GpuMesh*> casters;
-  // Shadow-pass copies of the casters that the level of detail reduced (positions only).
+  // Shadow-pass copies of the casters that the level of detail reduced (positions only), and
+  // the levels of detail they were uploaded from.
   std::vector<gl::GpuMesh> caster_lods;
+  std::vector<std::shared_ptr<const CasterLod>> caster_lod_sources;
   gl::GpuMesh receiver;
   gl::Program receiver_program, object_program, background_program, depth_program;
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
@@ -305,7 +307,10 @@ struct Renderer::Impl {
   }
 
   void build_programs() {
-    const std::vector<gl::ShaderSource> common = {"src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl"};
+    const std::vector<gl::ShaderSource> common = {
+        "src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl",
+        {"the techniques' widest kernel (techniques/technique.h)",
+         fmt::format("const float fss_max_kernel_fraction = {:.9g};\n", kMaxKernelFraction)}};
     auto frag = [&](const char* main) {
       std::vector<gl::ShaderSource> files = common;
       if (std::string g = technique->generated_glsl(); !g.empty())
@@ -357,9 +362,7 @@ struct Renderer::Impl {
                                          scene.render.normal_offset, region);
     stats.shadow_region_w = region_cull ? std::max(region.hi.x - region.lo.x, 0.0f) : 0.0f;
     stats.shadow_region_h = region_cull ? std::max(region.hi.y - region.lo.y, 0.0f) : 0.0f;
-    double coverage = 0.0;
-    for (const PartGpu& p : maps->parts()) coverage += caster_coverage(p, caster_bounds);
-    stats.map_coverage = maps->count() > 0 ? static_cast<float>(coverage / maps->count()) : 0.0f;
+    stats.map_coverage = maps->coverage();
     stats.parts = maps->count();
     stats.shadow_map_size = maps->size();
     stats.layered_path = maps->path();
@@ -373,37 +376,45 @@ struct Renderer::Impl {
     if (const char* gs = std::getenv("FSS_FORCE_GEOMETRY_SHADER"); gs && *gs && *gs != '0')
       mo.force_geometry_shader = true;
     maps = std::make_unique<ShadowMaps>(technique->parts(scene), caster_bounds, mo);
-    build_casters(geometry);
+    build_casters();
     technique->prepare(scene);
     if (technique->needs_depth_bounds()) maps->enable_depth_bounds();
     build_programs();
   }
 
   // The shadow pass's casters: each caster object's own mesh, or its level of detail for
-  // these parts' maps where that reduces it (shadowmaps/caster_lod.h).
-  void build_casters(const SceneGeometry& geo) {
+  // these parts' maps where that reduces it (shadowmaps/caster_lod.h). A level of detail that
+  // was drawn before (lights moved within one tolerance step) keeps its GPU buffers.
+  void build_casters() {
+    std::vector<std::shared_ptr<const CasterLod>> lods;
+    std::vector<gl::GpuMesh> uploads;
+    uploads.reserve(geometry.items.size());  // `casters` points into it
     casters.clear();
-    caster_lods.clear();
-    caster_lods.reserve(geo.items.size());
     stats.caster_triangles = stats.caster_source_triangles = 0;
     stats.lod_tolerance = caster_tolerance(maps->parts(), scene.render.shadow_lod);
     const auto t0 = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < geo.items.size(); ++i) {
-      if (!geo.items[i].cast_shadows) continue;
-      const Mesh& mesh = geo.items[i].mesh;
+    for (std::size_t i = 0; i < geometry.items.size(); ++i) {
+      if (!geometry.items[i].cast_shadows) continue;
+      const Mesh& mesh = geometry.items[i].mesh;
       stats.caster_source_triangles += mesh.triangle_count();
       std::shared_ptr<const CasterLod> lod;
       if (stats.lod_tolerance > 0.0f && mesh.triangle_count() >= kMinLodTriangles)
         lod = cached_caster_lod(mesh, stats.lod_tolerance);
       if (lod && lod->reduced) {
-        caster_lods.push_back(gl::upload_positions(lod->mesh));
-        casters.push_back(&caster_lods.back());
-        stats.caster_triangles += lod->mesh.triangle_count();
+        const auto old = std::find(caster_lod_sources.begin(), caster_lod_sources.end(), lod);
+        uploads.push_back(old != caster_lod_sources.end()
+                              ? std::move(caster_lods[old - caster_lod_sources.begin()])
+                              : gl::upload_positions(lod->mesh));
+        lods.push_back(std::move(lod));
+        casters.push_back(&uploads.back());
+        stats.caster_triangles += lods.back()->mesh.triangle_count();
       } else {
         casters.push_back(&objects[i]);
         stats.caster_triangles += mesh.triangle_count();
       }
     }
+    caster_lods = std::move(uploads);
+    caster_lod_sources = std::move(lods);
     stats.lod_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     shadows_dirty = true;
   }
@@ -648,7 +659,7 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
     if (parts.empty()) throw InputError("set_lights: the lights give no light parts");
     if (static_cast<int>(parts.size()) == s.maps->count()) {
       s.maps->refit(parts, s.caster_bounds);
-      s.build_casters(s.geometry);  // the texels changed size: maybe another LOD step
+      s.build_casters();  // the texels changed size: maybe another LOD step
     } else {
       // A new part count: the technique (a fuzzy system is chosen by it) and its programs too.
       StateGuard guard;

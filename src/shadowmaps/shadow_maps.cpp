@@ -12,12 +12,10 @@
 namespace fss {
 
 namespace {
+
 glm::vec3 any_perpendicular(const glm::vec3& d) {
   return std::abs(d.y) < 0.99f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
 }
-}  // namespace
-
-namespace {
 
 // The casters' projected bounds in the part's view: for a perspective view, x/z and y/z of
 // every vertex (the tangents of its angles off the axis), for an orthographic one x and y.
@@ -48,9 +46,11 @@ void square_around(const Bounds2& b, int size, glm::vec2& centre, float& half) {
 }
 
 // Replaces the square (centre c, half-width `half`) by the one around the casters' projection
-// where that is smaller.
+// where that is smaller, and gives the share of the final square the projection's bounding
+// rectangle covers (0 when the casters cannot be projected).
 void tighten(const glm::mat4& view, bool perspective, const std::vector<glm::vec3>& points,
-             float min_depth, int size, glm::vec2& c, float& half) {
+             float min_depth, int size, glm::vec2& c, float& half, float& coverage) {
+  coverage = 0.0f;
   Bounds2 b;
   if (!project_bounds(view, perspective, points, min_depth, b)) return;
   glm::vec2 tc;
@@ -60,6 +60,9 @@ void tighten(const glm::mat4& view, bool perspective, const std::vector<glm::vec
     c = tc;
     half = th;
   }
+  const glm::vec2 lo = glm::clamp((b.lo - c) / (2.0f * half) + 0.5f, 0.0f, 1.0f);
+  const glm::vec2 hi = glm::clamp((b.hi - c) / (2.0f * half) + 0.5f, 0.0f, 1.0f);
+  coverage = (hi.x - lo.x) * (hi.y - lo.y);
 }
 
 }  // namespace
@@ -68,76 +71,62 @@ PartGpu fit_part(const LightPart& part, const glm::vec3& center, float radius, i
   return fit_part(part, CasterBounds{center, radius, {}}, size);
 }
 
-PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size) {
+PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size, float* coverage) {
   PartGpu g{};
   g.color = glm::vec4(part.color, part.sub_light_size);
   const glm::vec3 center = casters.center;
   // A little margin so that casters on the sphere's rim are not clipped by rounding.
   float radius = std::max(casters.radius * 1.02f, 1e-4f);
+  glm::vec2 c(0.0f);
+  float cover = 0.0f;
   if (part.directional) {
     glm::vec3 dir = glm::normalize(part.direction);
     glm::vec3 eye = center - dir * (2.0f * radius);
     glm::mat4 view = glm::lookAt(eye, center, any_perpendicular(dir));
     float n = radius, f = 3.0f * radius;
     // The sphere's square, or the casters' own projection where that is smaller.
-    glm::vec2 c(0.0f);
     float half = radius;
-    tighten(view, false, casters.points, 0.0f, size, c, half);
+    tighten(view, false, casters.points, 0.0f, size, c, half, cover);
     glm::mat4 proj = glm::ortho(c.x - half, c.x + half, c.y - half, c.y + half, n, f);
     g.view_proj = proj * view;
     g.origin = glm::vec4(eye, 0.0f);
     g.forward = glm::vec4(dir, part.weight);
     g.params = glm::vec4(n, f, 2.0f * half / size, 2.0f * radius);
+    if (coverage) *coverage = cover;
     return g;
   }
   glm::vec3 to_c = center - part.position;
   float d = glm::length(to_c);
   glm::vec3 fwd;
   float half_angle, n, f;
-  glm::vec2 c(0.0f);
-  float half;  // tangent of the frustum's half-width
-  if (d > radius * 1.05f) {
-    // The cone from the part that just holds the casters' sphere: every ray from the part to a
-    // shadowed point crosses a caster, so it lies inside; outside it nothing is shadowed. The
-    // casters' own projection is usually smaller (a sphere's square holds a tall model's
-    // outline with much room to spare): the frustum is then the square around that.
+  // The cone from the part that just holds the casters' sphere: every ray from the part to a
+  // shadowed point crosses a caster, so it lies inside; outside it nothing is shadowed. The
+  // casters' own projection is usually smaller (a sphere's square holds a tall model's outline
+  // with much room to spare): the frustum is then the square around that.
+  const bool outside = d > radius * 1.05f;
+  if (outside) {
     fwd = to_c / d;
     half_angle = std::asin(std::min(radius / d, 0.999f));
     n = std::max(d - radius, d * 1e-3f);
     f = d + radius;
-    half = std::tan(half_angle);
-    const glm::mat4 view = glm::lookAt(part.position, part.position + fwd, any_perpendicular(fwd));
-    tighten(view, true, casters.points, 0.5f * n, size, c, half);
   } else {
     // The part sits among the casters: look the way the light faces with a wide frustum.
     fwd = glm::normalize(part.direction);
     half_angle = glm::radians(75.0f);
     n = radius * 1e-3f;
     f = d + radius;
-    half = std::tan(half_angle);
   }
+  float half = std::tan(half_angle);  // tangent of the frustum's half-width
   glm::mat4 view = glm::lookAt(part.position, part.position + fwd, any_perpendicular(fwd));
+  if (outside) tighten(view, true, casters.points, 0.5f * n, size, c, half, cover);
   glm::mat4 proj = glm::frustum((c.x - half) * n, (c.x + half) * n, (c.y - half) * n,
                                 (c.y + half) * n, n, f);
   g.view_proj = proj * view;
   g.origin = glm::vec4(part.position, 1.0f);
   g.forward = glm::vec4(fwd, part.weight);
   g.params = glm::vec4(n, f, 2.0f * half / size, 0.0f);
+  if (coverage) *coverage = cover;
   return g;
-}
-
-float caster_coverage(const PartGpu& part, const CasterBounds& casters) {
-  if (casters.points.empty()) return 0.0f;
-  glm::vec2 lo(1.0f), hi(0.0f);
-  for (const glm::vec3& p : casters.points) {
-    const glm::vec4 clip = part.view_proj * glm::vec4(p, 1.0f);
-    if (!(clip.w > 0.0f)) return 0.0f;
-    const glm::vec2 uv = glm::vec2(clip) / clip.w * 0.5f + 0.5f;
-    lo = glm::min(lo, uv);
-    hi = glm::max(hi, uv);
-  }
-  const glm::vec2 e = glm::clamp(hi, 0.0f, 1.0f) - glm::clamp(lo, 0.0f, 1.0f);
-  return std::max(e.x, 0.0f) * std::max(e.y, 0.0f);
 }
 
 ShadowMaps::ShadowMaps(const std::vector<LightPart>& parts, const CasterBounds& casters,
@@ -156,7 +145,7 @@ ShadowMaps::ShadowMaps(const std::vector<LightPart>& parts, const CasterBounds& 
   if (size_ != options.size)
     spdlog::warn("shadow maps: {} parts of {}^2 exceed {} MiB; using {}^2", parts.size(),
                  options.size, options.max_bytes >> 20, size_);
-  for (const auto& p : parts) parts_.push_back(fit_part(p, casters, size_));
+  fit(parts, casters);
 
   GLuint id;
   glCreateBuffers(1, &id);
@@ -196,9 +185,19 @@ void ShadowMaps::refit(const std::vector<LightPart>& parts, const CasterBounds& 
   if (parts.size() != parts_.size())
     throw RuntimeError(fmt::format("shadow maps: refit with {} parts, made for {}", parts.size(),
                                    parts_.size()));
-  for (std::size_t i = 0; i < parts.size(); ++i)
-    parts_[i] = fit_part(parts[i], casters, size_);
+  fit(parts, casters);
   glNamedBufferSubData(ssbo_.get(), 0, parts_.size() * sizeof(PartGpu), parts_.data());
+}
+
+void ShadowMaps::fit(const std::vector<LightPart>& parts, const CasterBounds& casters) {
+  parts_.clear();
+  double sum = 0.0;
+  for (const auto& p : parts) {
+    float c = 0.0f;
+    parts_.push_back(fit_part(p, casters, size_, &c));
+    sum += c;
+  }
+  coverage_ = parts_.empty() ? 0.0f : static_cast<float>(sum / parts_.size());
 }
 
 const char* ShadowMaps::path() const {

@@ -32,12 +32,12 @@ struct CasterBounds {
 // projection as seen from the part (the smallest square holding every projected vertex, plus a
 // margin), or around their bounding sphere where that is smaller or no vertices are given.
 // Off-centre where the casters' projection is; the map's texels stay square (params.z).
-PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size);
+// `coverage`, when given, receives the fraction of the map that the casters' projected
+// bounding rectangle covers ("texels used"; 0 where it is not known: no vertices, or a part
+// among the casters).
+PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size,
+                 float* coverage = nullptr);
 PartGpu fit_part(const LightPart& part, const glm::vec3& center, float radius, int size);
-
-// The fraction of a part's map that the casters' projected bounding rectangle covers, for
-// `--stats` ("texels used"): 1 would be a map filled edge to edge.
-float caster_coverage(const PartGpu& part, const CasterBounds& casters);
 
 struct ShadowMapOptions {
   int size = 1024;                  // requested side of each map, texels
@@ -67,9 +67,12 @@ class ShadowMaps {
   std::size_t bytes() const;
   const char* path() const;
   const std::vector<PartGpu>& parts() const { return parts_; }
+  // The mean over the parts of fit_part's coverage: the share of each map the casters use.
+  float coverage() const { return coverage_; }
 
  private:
   std::vector<PartGpu> parts_;
+  float coverage_ = 0.0f;
   int size_ = 0;
   bool layered_extension_ = false;
   gl::Texture texture_;
@@ -80,6 +83,7 @@ class ShadowMaps {
   gl::Program bounds_program_;
   int bounds_levels_ = 0;
   void build_depth_bounds();
+  void fit(const std::vector<LightPart>& parts, const CasterBounds& casters);
 };
 
 }  // namespace fss

@@ -68,7 +68,7 @@ class Fuzzy final : public Technique {
   }
   bool needs_depth_bounds() const override { return depth_bounds_; }
   // Every feature's search and filter is capped at an eighth of the map (features.cpp).
-  float filter_reach_texels(int map_size) const override { return 0.125f * map_size + 1.0f; }
+  float filter_reach_texels(int map_size) const override { return kMaxKernelFraction * map_size + 1.0f; }
   // The most parts any one light is split into: what the shipped systems were fitted for.
   int parts_per_light(const Scene& scene) const {
     std::vector<int> count;

@@ -45,7 +45,7 @@ class Pcss final : public Technique {
     return fmt::format("pcss ({} blocker, {} filter taps)", blocker_, filter_);
   }
   // Blocker search and filter are both capped at an eighth of the map (pcss.glsl).
-  float filter_reach_texels(int map_size) const override { return 0.125f * map_size + 1.0f; }
+  float filter_reach_texels(int map_size) const override { return kMaxKernelFraction * map_size + 1.0f; }
 
  private:
   std::vector<float> sizes_;

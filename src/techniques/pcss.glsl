@@ -13,7 +13,7 @@ uniform int fss_pcss_filter_taps;
 void fss_technique(vec3 P, vec3 N, out float shadow, out float visibility, out float distance) {
   FssAccum a = fss_accum_begin();
   vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
-  float cap = 0.125 * size.x;  // widest kernel, texels
+  float cap = fss_max_kernel_fraction * size.x;  // widest kernel, texels
   for (int i = 0; i < fss_part_count; ++i) {
     FssPart part = fss_parts[i];
     bool persp = part.origin.w == 1.0;

@@ -18,6 +18,11 @@
 
 namespace fss {
 
+// The widest kernel any built-in technique's search or filter may take, as a fraction of the
+// map's side: pcss.glsl and the fuzzy features read it as the GLSL constant
+// fss_max_kernel_fraction, which the renderer compiles in, and their filter_reach_texels use it.
+inline constexpr float kMaxKernelFraction = 0.125f;
+
 class Technique {
  public:
   virtual ~Technique() = default;
