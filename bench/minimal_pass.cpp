@@ -123,9 +123,9 @@ int main(int argc, char** argv) {
       bounds.points.insert(bounds.points.end(), item.mesh.positions.begin(), item.mesh.positions.end());
     fss::ShadowMaps maps(parts, bounds, mo);
     std::vector<fss::gl::GpuMesh> meshes;
-    std::vector<const fss::gl::GpuMesh*> casters;
+    std::vector<fss::ShadowCaster> casters;
     for (const auto& item : prepared.geometry.items) meshes.push_back(fss::gl::upload_mesh(item.mesh));
-    for (const auto& m : meshes) casters.push_back(&m);
+    for (const auto& m : meshes) casters.push_back({&m});
     maps.render(casters, scene.render.bias_slope, scene.render.bias_constant);
     const fss::gl::GpuMesh receiver = fss::gl::upload_mesh(prepared.receiver);
     fss::gl::Program program = fss::gl::make_program(

@@ -314,7 +314,11 @@ TEST(ShadowMapsReuse, CameraOnlyChangesKeepTheMapsLightChangesRedoThem) {
   r.set_camera(s.camera);
   const Frame again = r.render();
   EXPECT_EQ(r.stats().shadow_passes, 1u);
-  EXPECT_EQ(first.shadow, again.shadow);  // reused maps give the same picture
+  // Reused maps: the objects' pixels exactly as before, the receiver's from its cache (the
+  // ReceiverCache tests bound the difference).
+  for (std::size_t i = 0; i < first.shadow.size(); ++i)
+    if (first.mask[i] && first.shadow[i] == 0.0f) ASSERT_LE(again.shadow[i], 0.02f);
+  EXPECT_EQ(r.stats().receiver_cache_fills, 1u);
   r.invalidate_shadows();
   r.render();
   EXPECT_EQ(r.stats().shadow_passes, 2u);
@@ -348,6 +352,135 @@ TEST(ShadowMapsReuse, CameraOnlyChangesKeepTheMapsLightChangesRedoThem) {
 
 // The receiver skips the technique where no shadow can fall: every output is the same as with
 // the technique run everywhere, for every technique (their filters reach differently far).
+TEST(ShadowMapsReuse, AnObjectMovedRedoesTheMapsAndItsShadowFollows) {
+  test::gl_context();
+  Scene s = test::sphere_over_plane(64, 0.5f, 0.25f, 0.8f, 4, "sampled");
+  s.render.receiver_cache = false;  // every frame computed the same way
+  Renderer r(s);
+  const Frame first = r.render();
+  Camera c = s.camera;
+  c.position.x += 0.2f;
+  r.set_camera(c);
+  r.render();
+  r.set_camera(s.camera);
+  EXPECT_EQ(r.stats().shadow_passes, 1u);
+  // Moved 0.3 m along x and lifted 0.1 m: the maps are redone and the picture is the one a
+  // renderer made with the object there from the start (uploaded as it was and moved on the GPU
+  // there, moved on the CPU here: the same to rounding).
+  const glm::mat4 motion = glm::translate(glm::mat4(1.0f), glm::vec3(0.3f, 0.1f, 0.0f));
+  r.set_object_transform(0, motion);
+  const Frame moved = r.render();
+  EXPECT_EQ(r.stats().shadow_passes, 2u);
+  Scene s2 = s;
+  s2.objects[0].position += glm::vec3(0.3f, 0.1f, 0.0f);
+  const Frame fresh = Renderer(s2).render();
+  double se = 0.0, moved_by = 0.0;
+  int mask_differs = 0;
+  for (std::size_t i = 0; i < fresh.shadow.size(); ++i) {
+    se += (moved.shadow[i] - fresh.shadow[i]) * (moved.shadow[i] - fresh.shadow[i]);
+    moved_by += std::abs(moved.shadow[i] - first.shadow[i]);
+    mask_differs += moved.mask[i] != fresh.mask[i];
+  }
+  EXPECT_LT(std::sqrt(se / fresh.shadow.size()), 0.01);
+  EXPECT_LE(mask_differs, 2);
+  EXPECT_GT(moved_by / fresh.shadow.size(), 0.01);  // the shadow did move
+  // Back where the file puts it: the first picture again, exactly.
+  r.set_object_transform(0, glm::mat4(1.0f));
+  EXPECT_EQ(r.render().shadow, first.shadow);
+  EXPECT_EQ(r.stats().shadow_passes, 3u);
+  // Bad motions are refused and change nothing.
+  EXPECT_THROW(r.set_object_transform(1, motion), InputError);
+  EXPECT_THROW(r.set_object_transform(0, glm::mat4(0.0f)), InputError);
+  glm::mat4 nan(1.0f);
+  nan[3][0] = std::nanf("");
+  EXPECT_THROW(r.set_object_transform(0, nan), InputError);
+  EXPECT_EQ(r.render().shadow, first.shadow);
+  EXPECT_EQ(r.stats().shadow_passes, 3u);
+}
+
+// Receiver pixels whose 7x7 neighbourhood holds only `value` in `f`.
+std::vector<bool> flat_neighbourhood(const Frame& f, float value) {
+  std::vector<bool> out(f.shadow.size(), false);
+  for (int y = 3; y < f.height - 3; ++y)
+    for (int x = 3; x < f.width - 3; ++x) {
+      bool flat = true;
+      for (int dy = -3; dy <= 3 && flat; ++dy)
+        for (int dx = -3; dx <= 3 && flat; ++dx) {
+          const std::size_t j = static_cast<std::size_t>(y + dy) * f.width + x + dx;
+          flat = f.mask[j] && f.shadow[j] == value;
+        }
+      out[static_cast<std::size_t>(y) * f.width + x] = flat;
+    }
+  return out;
+}
+
+TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItLittle) {
+  test::gl_context();
+  for (const char* technique : {"hard", "sampled", "pcss", "fuzzy"}) {
+    SCOPED_TRACE(technique);
+    Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
+    s.render.shadow_map_size = 512;
+    Renderer r(s);
+    const Frame direct = r.render();  // maps just rendered: the technique on every pixel
+    EXPECT_EQ(r.stats().receiver_cache_fills, 0u);
+    const Frame cached = r.render();  // maps reused: the receiver reads the cache
+    EXPECT_EQ(r.stats().receiver_cache_fills, 1u);
+    EXPECT_EQ(r.stats().shadow_passes, 1u);
+    EXPECT_GT(r.stats().receiver_cache_w, 0);
+    r.render();
+    EXPECT_EQ(r.stats().receiver_cache_fills, 1u);  // filled once while the maps stay
+    double se = 0.0, max_err = 0.0;
+    int n = 0, differ = 0;
+    for (std::size_t i = 0; i < direct.shadow.size(); ++i) {
+      if (!direct.mask[i]) continue;
+      const double e = std::abs(cached.shadow[i] - direct.shadow[i]);
+      se += e * e;
+      max_err = std::max(max_err, e);
+      differ += e > 0.0;
+      ++n;
+    }
+    const double rmse = std::sqrt(se / n);
+    EXPECT_LT(rmse, 0.01);
+    EXPECT_GT(differ, 0);  // it did read the cache
+    // The cache's texels (about 6 mm) are far smaller than a pixel here (31 mm): a receiver
+    // pixel reads a value between those the technique gives on the receiver within a pixel of
+    // it, give or take 0.02 (a bilinear blend across a hard edge is an anti-aliased edge, not an
+    // error). The objects' pixels: those a render without the receiver covers.
+    Scene no_receiver = s;
+    no_receiver.receiver.enabled = false;
+    const std::vector<std::uint8_t> object = Renderer(no_receiver).render().mask;
+    for (int y = 1; y + 1 < direct.height; ++y)
+      for (int x = 1; x + 1 < direct.width; ++x) {
+        float lo = 1.0f, hi = 0.0f;
+        bool all = true;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const std::size_t j = static_cast<std::size_t>(y + dy) * direct.width + x + dx;
+            all = all && direct.mask[j] && !object[j];
+            lo = std::min(lo, direct.shadow[j]);
+            hi = std::max(hi, direct.shadow[j]);
+          }
+        const float c = cached.shadow[static_cast<std::size_t>(y) * direct.width + x];
+        if (all) ASSERT_TRUE(c >= lo - 0.02f && c <= hi + 0.02f) << x << "," << y << ": " << c << " not in [" << lo << ", " << hi << "]";
+      }
+    // Lit stays exactly lit and umbra exactly umbra away from the penumbra.
+    const std::vector<bool> lit = flat_neighbourhood(direct, 0.0f);
+    const std::vector<bool> umbra = flat_neighbourhood(direct, 1.0f);
+    for (std::size_t i = 0; i < lit.size(); ++i) {
+      if (lit[i]) ASSERT_EQ(cached.shadow[i], 0.0f) << i;
+      if (umbra[i]) ASSERT_EQ(cached.shadow[i], 1.0f) << i;
+    }
+
+    // Off: every frame runs the technique, reused maps give exactly the first picture.
+    s.render.receiver_cache = false;
+    Renderer off(s);
+    const Frame a = off.render(), b = off.render();
+    EXPECT_EQ(a.shadow, b.shadow);
+    EXPECT_EQ(a.shadow, direct.shadow);
+    EXPECT_EQ(off.stats().receiver_cache_fills, 0u);
+  }
+}
+
 TEST(ShadowRegion, SkippingTheLitReceiverChangesNoPixel) {
   test::gl_context();
   for (const char* technique : {"hard", "sampled", "pcf", "pcss", "fuzzy"}) {

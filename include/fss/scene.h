@@ -40,6 +40,12 @@ struct RenderOptions {
   // would move by more than this many texels of the finest shadow map over it (the camera
   // still draws the full mesh; docs/rendering.md). 0 draws the full casters.
   float shadow_lod = 0.5f;
+  // Keep the plane receiver's shadow between frames that reuse the shadow maps: from the
+  // second such frame on, the receiver reads its shadow (and AOVs) from a texture laid over
+  // the region where shadows fall, filled once with the technique, instead of running the
+  // technique per pixel (docs/rendering.md, "The receiver's shadow kept"). A still or a frame
+  // whose maps were just rendered always runs the technique.
+  bool receiver_cache = true;
   // "bilinear": 2x2 hardware comparison filtering, m becomes fractional at texel edges;
   // "nearest": one comparison per part, m is an integer count.
   std::string shadow_filter = "bilinear";
@@ -233,6 +239,7 @@ struct SceneGeometry {
     // Base colour texture, sRGB RGB8 top row first, looked up at mesh.uvs; null = none.
     std::shared_ptr<const Image> texture;
     bool cast_shadows = true;
+    std::size_t object = 0;  // the scene.objects entry it belongs to (a file may give several)
   };
   std::vector<Item> items;
   // Bounding sphere of the shadow casters, world units (radius 0 when there are none).

@@ -88,6 +88,9 @@ GpuMesh upload_positions(const Mesh& mesh);
 // mipmapped, trilinear, repeating (glTF's default sampler).
 Texture upload_srgb_texture(const Image& image);
 
+// A texture's filters, and clamp-to-edge on every axis (S, T and R): lookups never wrap.
+void set_filter_clamped(GLuint texture, GLenum min_filter, GLenum mag_filter);
+
 // GPU timestamp query pairs kept in a ring so that reading a result never stalls the frame
 // that is being issued (results arrive a few frames late).
 class GpuTimer {

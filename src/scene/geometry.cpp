@@ -104,6 +104,7 @@ SceneGeometry build_geometry(const Scene& scene) {
       item.color = part.material.from_file && !o.color_set ? part.material.base_color : color;
       item.texture = std::move(part.material.texture);
       item.cast_shadows = o.cast_shadows;
+      item.object = i;
       g.items.push_back(std::move(item));
     }
   }

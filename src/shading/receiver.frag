@@ -10,6 +10,11 @@ uniform float u_ambient;
 uniform bool u_region_cull;
 uniform vec3 u_region_origin, u_region_u, u_region_v;
 uniform vec4 u_region;  // lo.x, lo.y, hi.x, hi.y in the plane's axes
+// While the maps are reused, the technique's output kept over the region clipped to the
+// receiver (shading/receiver_cache.h, receiver_cache.frag), read bilinearly.
+uniform bool u_cached;
+uniform sampler2D u_cache;
+uniform vec4 u_cache_rect;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_aov;  // shadow, visibility, distance, mask
 void main() {
@@ -18,7 +23,14 @@ void main() {
   vec3 d = v_world - u_region_origin;
   vec2 q = vec2(dot(d, u_region_u), dot(d, u_region_v));
   bool lit = u_region_cull && (any(lessThan(q, u_region.xy)) || any(greaterThan(q, u_region.zw)));
-  if (!lit) fss_technique(v_world, N, shadow, visibility, distance);
+  if (!lit && u_cached) {
+    vec3 c = texture(u_cache, (q - u_cache_rect.xy) / (u_cache_rect.zw - u_cache_rect.xy)).xyz;
+    shadow = c.x;
+    visibility = c.y;
+    distance = c.z;
+  } else if (!lit) {
+    fss_technique(v_world, N, shadow, visibility, distance);
+  }
   o_color = vec4(vec3(1.0 - (1.0 - u_ambient) * shadow), 1.0);
   o_aov = vec4(shadow, visibility, distance, 1.0);
 }

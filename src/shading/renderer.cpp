@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -17,6 +19,7 @@
 #include "fss/image.h"
 #include "fss/lights.h"
 #include "gl/gl_util.h"
+#include "shading/receiver_cache.h"
 #include "shadowmaps/caster_lod.h"
 #include "shadowmaps/shadow_maps.h"
 #include "shadowmaps/shadow_region.h"
@@ -88,14 +91,23 @@ std::vector<std::uint8_t> to_gl_rows(const std::uint8_t* rgb, int w, int h) {
 // Texture unit of an object's base colour texture: above the shadow maps (0) and the
 // technique's units (1 on).
 constexpr int kBaseColorUnit = 8;
+// The receiver's shadow cache (shading/receiver_cache.h).
+constexpr int kReceiverCacheUnit = 9;
+// Its longest side: twice the maps' side (half a texel at the finest footprint over one
+// part's shadow), but no more than the output's longest side: the fill runs the technique once
+// per texel, and a cache of more texels than the picture has pixels would cost more than the
+// frames it saves (on llvmpipe a 2048 x 2048 fuzzy fill takes seconds).
+int receiver_cache_max_side(int map_size, int width, int height) {
+  return std::clamp(std::min(2 * map_size, 2 * std::max(width, height)), 16, 4096);
+}
 
 // Saves and restores the GL state that draw() changes, so that the library behaves inside a
 // caller's context.
 struct StateGuard {
-  static constexpr int kUnits[3] = {0, 1, kBaseColorUnit};  // the units fss uses
+  static constexpr int kUnits[4] = {0, 1, kBaseColorUnit, kReceiverCacheUnit};  // fss's units
   GLint fbo = 0, read_fbo = 0, program = 0, vao = 0, viewport[4] = {0, 0, 0, 0}, active = 0;
   GLint ssbo = 0, ssbo0 = 0, depth_func = GL_LESS, cull_mode = GL_BACK;
-  GLint tex2d[3] = {0, 0, 0}, tex_array[3] = {0, 0, 0};
+  GLint tex2d[4] = {0, 0, 0, 0}, tex_array[4] = {0, 0, 0, 0};
   GLint blend_src_rgb = GL_ONE, blend_dst_rgb = GL_ZERO, blend_src_a = GL_ONE, blend_dst_a = GL_ZERO;
   GLfloat offset_factor = 0.0f, offset_units = 0.0f;
   GLboolean depth = 0, blend = 0, cull = 0, srgb = 0, depth_mask = 1, offset_fill = 0;
@@ -108,7 +120,7 @@ struct StateGuard {
     glGetIntegerv(GL_VERTEX_ARRAY_BINDING, &vao);
     glGetIntegerv(GL_VIEWPORT, viewport);
     glGetIntegerv(GL_ACTIVE_TEXTURE, &active);
-    for (int u = 0; u < 3; ++u) {
+    for (int u = 0; u < 4; ++u) {
       glActiveTexture(GL_TEXTURE0 + kUnits[u]);
       glGetIntegerv(GL_TEXTURE_BINDING_2D, &tex2d[u]);
       glGetIntegerv(GL_TEXTURE_BINDING_2D_ARRAY, &tex_array[u]);
@@ -137,7 +149,7 @@ struct StateGuard {
     glUseProgram(program);
     glBindVertexArray(vao);
     glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
-    for (int u = 0; u < 3; ++u) {
+    for (int u = 0; u < 4; ++u) {
       glActiveTexture(GL_TEXTURE0 + kUnits[u]);
       glBindTexture(GL_TEXTURE_2D, tex2d[u]);
       glBindTexture(GL_TEXTURE_2D_ARRAY, tex_array[u]);
@@ -183,17 +195,26 @@ struct Renderer::Impl {
   std::vector<GLuint> base_color;
   std::vector<gl::Texture> textures;
   gl::Texture white;
-  std::vector<const gl::GpuMesh*> casters;
+  // Per geometry item its motion (set_object_transform; identity = where the file puts it)
+  // and the inverse transpose that moves its normals.
+  std::vector<glm::mat4> motion;
+  std::vector<glm::mat3> normal_matrix;
+  std::vector<ShadowCaster> casters;
   // Shadow-pass copies of the casters that the level of detail reduced (positions only), and
   // the levels of detail they were uploaded from.
   std::vector<gl::GpuMesh> caster_lods;
   std::vector<std::shared_ptr<const CasterLod>> caster_lod_sources;
   gl::GpuMesh receiver;
   gl::Program receiver_program, object_program, background_program, depth_program;
+  // The receiver's shadow kept while the maps are reused (render.receiver_cache): filled on
+  // the first frame that reuses them, read from then on until the maps are redrawn.
+  ReceiverCache receiver_cache;
+  gl::Program cache_program;
+  bool cache_fitted = false;
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
   int photo_w = 0, photo_h = 0;
   gl::VertexArray empty_vao;
-  gl::GpuTimer shadow_timer, main_timer;
+  gl::GpuTimer shadow_timer, main_timer, cache_timer;
   bool shadows_dirty = true;
   // Offscreen target.
   gl::Framebuffer fbo;
@@ -295,10 +316,7 @@ struct Renderer::Impl {
       glCreateTextures(GL_TEXTURE_2D, 1, &id);
       photo = gl::Texture(id);
       glTextureStorage2D(id, 1, GL_SRGB8_ALPHA8, W, H);
-      glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-      glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-      glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+      gl::set_filter_clamped(id, GL_LINEAR, GL_LINEAR);
       photo_w = W;
       photo_h = H;
     }
@@ -327,6 +345,8 @@ struct Renderer::Impl {
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
     depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                       {GL_FRAGMENT_SHADER, {"src/shading/depth_only.frag"}}});
+    cache_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+                                      {GL_FRAGMENT_SHADER, frag("src/shading/receiver_cache.frag")}});
   }
 
   void bind_shadowing(GLuint program, const glm::mat4& view_proj) {
@@ -362,6 +382,13 @@ struct Renderer::Impl {
                                          scene.render.normal_offset, region);
     stats.shadow_region_w = region_cull ? std::max(region.hi.x - region.lo.x, 0.0f) : 0.0f;
     stats.shadow_region_h = region_cull ? std::max(region.hi.y - region.lo.y, 0.0f) : 0.0f;
+    cache_fitted = region_cull && scene.render.receiver_cache && scene.receiver.enabled &&
+                   receiver_cache.fit(region, scene.receiver, maps->parts(),
+                                      receiver_cache_max_side(maps->size(), scene.render.width,
+                                                              scene.render.height));
+    if (!cache_fitted) receiver_cache.invalidate();
+    stats.receiver_cache_w = cache_fitted ? receiver_cache.texels().x : 0;
+    stats.receiver_cache_h = cache_fitted ? receiver_cache.texels().y : 0;
     stats.map_coverage = maps->coverage();
     stats.parts = maps->count();
     stats.shadow_map_size = maps->size();
@@ -382,6 +409,31 @@ struct Renderer::Impl {
     build_programs();
   }
 
+  // What every part's frustum is fitted to: the casters' vertices where their motions put them.
+  void update_caster_bounds() {
+    caster_bounds.points.clear();
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+    for (std::size_t i = 0; i < geometry.items.size(); ++i) {
+      if (!geometry.items[i].cast_shadows) continue;
+      for (const glm::vec3& p : geometry.items[i].mesh.positions) {
+        const glm::vec3 q(motion[i] * glm::vec4(p, 1.0f));
+        caster_bounds.points.push_back(q);
+        lo = glm::min(lo, q);
+        hi = glm::max(hi, q);
+      }
+    }
+    if (caster_bounds.points.empty()) {
+      caster_bounds.center = glm::vec3(0.0f);
+      caster_bounds.radius = 0.0f;
+      return;
+    }
+    caster_bounds.center = 0.5f * (lo + hi);
+    float r2 = 0.0f;
+    for (const glm::vec3& q : caster_bounds.points)
+      r2 = std::max(r2, glm::dot(q - caster_bounds.center, q - caster_bounds.center));
+    caster_bounds.radius = std::sqrt(r2);
+  }
+
   // The shadow pass's casters: each caster object's own mesh, or its level of detail for
   // these parts' maps where that reduces it (shadowmaps/caster_lod.h). A level of detail that
   // was drawn before (lights moved within one tolerance step) keeps its GPU buffers.
@@ -398,18 +450,22 @@ struct Renderer::Impl {
       const Mesh& mesh = geometry.items[i].mesh;
       stats.caster_source_triangles += mesh.triangle_count();
       std::shared_ptr<const CasterLod> lod;
+      // The level of detail is made in the mesh's own (uploaded) space: a motion that scales it
+      // by s scales its deviation too.
+      const glm::mat3 m(motion[i]);
+      const float scale = std::max({glm::length(m[0]), glm::length(m[1]), glm::length(m[2])});
       if (stats.lod_tolerance > 0.0f && mesh.triangle_count() >= kMinLodTriangles)
-        lod = cached_caster_lod(mesh, stats.lod_tolerance);
+        lod = cached_caster_lod(mesh, stats.lod_tolerance / scale);
       if (lod && lod->reduced) {
         const auto old = std::find(caster_lod_sources.begin(), caster_lod_sources.end(), lod);
         uploads.push_back(old != caster_lod_sources.end()
                               ? std::move(caster_lods[old - caster_lod_sources.begin()])
                               : gl::upload_positions(lod->mesh));
         lods.push_back(std::move(lod));
-        casters.push_back(&uploads.back());
+        casters.push_back({&uploads.back(), motion[i]});
         stats.caster_triangles += lods.back()->mesh.triangle_count();
       } else {
-        casters.push_back(&objects[i]);
+        casters.push_back({&objects[i], motion[i]});
         stats.caster_triangles += mesh.triangle_count();
       }
     }
@@ -417,6 +473,22 @@ struct Renderer::Impl {
     caster_lod_sources = std::move(lods);
     stats.lod_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     shadows_dirty = true;
+  }
+
+  // A motion that mirrors (negative determinant) turns the mesh's winding around.
+  GLenum cull_face(std::size_t i) const {
+    if (cull[i] == 0 || glm::determinant(glm::mat3(motion[i])) >= 0.0f) return cull[i];
+    return cull[i] == GL_BACK ? GL_FRONT : GL_BACK;
+  }
+
+  void set_model(GLuint program, std::size_t i) const {
+    static const glm::mat4 identity(1.0f);
+    static const glm::mat3 identity3(1.0f);
+    const bool object = i < motion.size();
+    glProgramUniformMatrix4fv(program, glGetUniformLocation(program, "u_model"), 1, GL_FALSE,
+                              glm::value_ptr(object ? motion[i] : identity));
+    glProgramUniformMatrix3fv(program, glGetUniformLocation(program, "u_normal_matrix"), 1,
+                              GL_FALSE, glm::value_ptr(object ? normal_matrix[i] : identity3));
   }
 
   static void set_cull(GLenum face) {
@@ -436,6 +508,14 @@ struct Renderer::Impl {
       shadow_timer.end();
       shadows_dirty = false;
       ++stats.shadow_passes;
+      receiver_cache.invalidate();
+    } else if (cache_fitted && !receiver_cache.valid()) {
+      // The maps are reused for the first time: keep the receiver's shadow from now on.
+      cache_timer.begin();
+      bind_shadowing(cache_program.get(), glm::mat4(1.0f));
+      receiver_cache.fill(cache_program.get(), empty_vao.get(), region, glm::normalize(scene.receiver.normal));
+      cache_timer.end();
+      ++stats.receiver_cache_fills;
     }
     glm::mat4 view, proj;
     camera_matrices(scene.camera, w, h, view, proj);
@@ -481,7 +561,8 @@ struct Renderer::Impl {
                               glGetUniformLocation(depth_program.get(), "u_view_proj"), 1, GL_FALSE,
                               glm::value_ptr(vp));
     for (std::size_t i = 0; i < objects.size(); ++i) {
-      set_cull(cull[i]);
+      set_model(depth_program.get(), i);
+      set_cull(cull_face(i));
       glBindVertexArray(objects[i].vao.get());
       glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
     }
@@ -494,12 +575,23 @@ struct Renderer::Impl {
       glDisablei(GL_BLEND, 1);
       bind_shadowing(receiver_program.get(), vp);
       const GLuint rp = receiver_program.get();
+      set_model(rp, motion.size());  // the receiver never moves: identity
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_region_cull"), region_cull);
       glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_origin"), 1, glm::value_ptr(region.origin));
       glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_u"), 1, glm::value_ptr(region.u));
       glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_v"), 1, glm::value_ptr(region.v));
       glProgramUniform4f(rp, glGetUniformLocation(rp, "u_region"), region.lo.x, region.lo.y,
                          region.hi.x, region.hi.y);
+      const bool cached = cache_fitted && receiver_cache.valid();
+      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
+      // Its own unit even when unused: a sampler left on unit 0 (the shadow maps' array, another
+      // sampler type) makes the draw invalid.
+      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cache"), kReceiverCacheUnit);
+      if (cached) {
+        glBindTextureUnit(kReceiverCacheUnit, receiver_cache.texture());
+        glProgramUniform4fv(rp, glGetUniformLocation(rp, "u_cache_rect"), 1,
+                            glm::value_ptr(receiver_cache.rect()));
+      }
       glBindVertexArray(receiver.vao.get());
       glDrawElements(GL_TRIANGLES, receiver.index_count, GL_UNSIGNED_INT, nullptr);
     }
@@ -513,7 +605,8 @@ struct Renderer::Impl {
     for (std::size_t i = 0; i < objects.size(); ++i) {
       glProgramUniform3fv(object_program.get(), albedo_loc, 1, glm::value_ptr(albedo[i]));
       glBindTextureUnit(kBaseColorUnit, base_color[i]);
-      set_cull(cull[i]);
+      set_model(object_program.get(), i);
+      set_cull(cull_face(i));
       glBindVertexArray(objects[i].vao.get());
       glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
     }
@@ -546,12 +639,9 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
                                  s.scene.file.string(), ro.msaa, max_samples));
   s.geometry = std::move(prepared.geometry);
   const SceneGeometry& geo = s.geometry;
-  s.caster_bounds.center = geo.caster_center;
-  s.caster_bounds.radius = geo.caster_radius;
-  for (const auto& item : geo.items)
-    if (item.cast_shadows)
-      s.caster_bounds.points.insert(s.caster_bounds.points.end(), item.mesh.positions.begin(),
-                                    item.mesh.positions.end());
+  s.motion.assign(geo.items.size(), glm::mat4(1.0f));
+  s.normal_matrix.assign(geo.items.size(), glm::mat3(1.0f));
+  s.update_caster_bounds();
   s.white = gl::upload_srgb_texture(Image{1, 1, 3, {255, 255, 255}});
   std::map<const Image*, GLuint> uploaded;  // a file's texture is shared by its parts and copies
   for (auto& item : geo.items) {
@@ -632,6 +722,7 @@ Frame Renderer::render() {
   }
   s.stats.gpu.shadow_ms = s.shadow_timer.last_ms(true);
   s.stats.gpu.main_ms = s.main_timer.last_ms(true);
+  s.stats.gpu.receiver_cache_ms = s.cache_timer.last_ms(true);
   s.stats.gpu.readback_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return f;
@@ -643,6 +734,7 @@ void Renderer::draw(unsigned fbo, int width, int height, bool draw_background) {
   s.passes(fbo, width, height, draw_background, false);
   s.stats.gpu.shadow_ms = s.shadow_timer.last_ms(false);
   s.stats.gpu.main_ms = s.main_timer.last_ms(false);
+  s.stats.gpu.receiver_cache_ms = s.cache_timer.last_ms(false);
   s.stats.gpu.readback_ms = 0.0;
 }
 
@@ -670,6 +762,34 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
     s.scene.lights = std::move(old);
     throw;
   }
+  s.update_map_stats();
+  s.shadows_dirty = true;
+}
+
+void Renderer::set_object_transform(std::size_t object, const glm::mat4& motion) {
+  Impl& s = *impl_;
+  if (object >= s.scene.objects.size())
+    throw InputError(fmt::format("set_object_transform: object {} out of range (the scene has {})",
+                                 object, s.scene.objects.size()));
+  const float det = glm::determinant(glm::mat3(motion));
+  bool finite = std::isfinite(det) && std::abs(det) > 1e-12f;
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) finite = finite && std::isfinite(motion[c][r]);
+  if (!finite || motion[0][3] != 0.0f || motion[1][3] != 0.0f || motion[2][3] != 0.0f ||
+      motion[3][3] != 1.0f)
+    throw InputError(fmt::format("set_object_transform: object {}: expected a finite, invertible "
+                                 "affine transform", object));
+  bool casts = false;
+  for (std::size_t i = 0; i < s.geometry.items.size(); ++i) {
+    if (s.geometry.items[i].object != object) continue;
+    s.motion[i] = motion;
+    s.normal_matrix[i] = glm::transpose(glm::inverse(glm::mat3(motion)));
+    casts = casts || s.geometry.items[i].cast_shadows;
+  }
+  if (!casts) return;  // no caster moved: the maps stand
+  s.update_caster_bounds();
+  s.maps->refit(s.technique->parts(s.scene), s.caster_bounds);
+  s.build_casters();
   s.update_map_stats();
   s.shadows_dirty = true;
 }

@@ -3,7 +3,8 @@
 layout(location = 0) in vec3 a_position;
 out vec3 v_world;
 flat out int v_layer;
+uniform mat4 fss_model;  // the caster's motion (Renderer::set_object_transform), world -> world
 void main() {
-  v_world = a_position;
+  v_world = (fss_model * vec4(a_position, 1.0)).xyz;
   v_layer = gl_InstanceID;
 }

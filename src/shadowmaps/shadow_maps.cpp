@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
 #include <spdlog/spdlog.h>
 
 #include "fss/error.h"
@@ -155,10 +156,7 @@ ShadowMaps::ShadowMaps(const std::vector<LightPart>& parts, const CasterBounds& 
   glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &id);
   texture_ = gl::Texture(id);
   glTextureStorage3D(id, 1, GL_DEPTH_COMPONENT32F, size_, size_, static_cast<GLsizei>(parts_.size()));
-  glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  gl::set_filter_clamped(id, GL_NEAREST, GL_NEAREST);
   glTextureParameteri(id, GL_TEXTURE_COMPARE_MODE, GL_NONE);
 
   glCreateFramebuffers(1, &id);
@@ -204,7 +202,7 @@ const char* ShadowMaps::path() const {
   return layered_extension_ ? "ARB_shader_viewport_layer_array" : "geometry shader";
 }
 
-void ShadowMaps::render(const std::vector<const gl::GpuMesh*>& casters, float bias_slope,
+void ShadowMaps::render(const std::vector<ShadowCaster>& casters, float bias_slope,
                         float bias_constant) {
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_.get());
   glViewport(0, 0, size_, size_);
@@ -219,7 +217,10 @@ void ShadowMaps::render(const std::vector<const gl::GpuMesh*>& casters, float bi
   glPolygonOffset(bias_slope, bias_constant);
   glUseProgram(program_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ssbo_.get());
-  for (const gl::GpuMesh* m : casters) {
+  const GLint model_loc = glGetUniformLocation(program_.get(), "fss_model");
+  for (const ShadowCaster& c : casters) {
+    glProgramUniformMatrix4fv(program_.get(), model_loc, 1, GL_FALSE, glm::value_ptr(c.model));
+    const gl::GpuMesh* m = c.mesh;
     glBindVertexArray(m->vao.get());
     glDrawElementsInstanced(GL_TRIANGLES, m->index_count, GL_UNSIGNED_INT, nullptr,
                             static_cast<GLsizei>(parts_.size()));
@@ -243,10 +244,7 @@ void ShadowMaps::enable_depth_bounds() {
   glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &id);
   bounds_ = gl::Texture(id);
   glTextureStorage3D(id, levels, GL_RG32F, size_ / 8, size_ / 8, static_cast<GLsizei>(parts_.size()));
-  glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
-  glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  glTextureParameteri(id, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(id, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  gl::set_filter_clamped(id, GL_NEAREST_MIPMAP_NEAREST, GL_NEAREST);
   bounds_levels_ = levels;
   bounds_program_ = gl::make_program({{GL_COMPUTE_SHADER, {"src/shadowmaps/depth_bounds.comp"}}});
 }

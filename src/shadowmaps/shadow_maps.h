@@ -39,6 +39,12 @@ PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size,
                  float* coverage = nullptr);
 PartGpu fit_part(const LightPart& part, const glm::vec3& center, float radius, int size);
 
+// One mesh drawn into the maps, moved by `model` (world -> world; identity = as uploaded).
+struct ShadowCaster {
+  const gl::GpuMesh* mesh = nullptr;
+  glm::mat4 model{1.0f};
+};
+
 struct ShadowMapOptions {
   int size = 1024;                  // requested side of each map, texels
   std::size_t max_bytes = 1ull << 30;  // memory cap of the array; the side shrinks to fit
@@ -52,7 +58,7 @@ class ShadowMaps {
   // Refits the same number of parts (lights moved); the next render() uses them.
   void refit(const std::vector<LightPart>& parts, const CasterBounds& casters);
   // Renders every caster into every layer. Polygon offset: slope-scaled and constant bias.
-  void render(const std::vector<const gl::GpuMesh*>& casters, float bias_slope, float bias_constant);
+  void render(const std::vector<ShadowCaster>& casters, float bias_slope, float bias_constant);
 
   // Asks for the depth-bounds pyramid (depth_bounds.comp), rebuilt after every render():
   // level 0 covers 8x8 map texels per texel, each level above halves it, down to 1x1.

@@ -60,11 +60,7 @@ class Fuzzy final : public Technique {
       glTextureStorage2D(t, 1, GL_R32F, size_, size_);
       glTextureSubImage2D(t, 0, 0, 0, size_, size_, GL_RED, GL_FLOAT, table.data());
     }
-    glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTextureParameteri(t, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(t, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTextureParameteri(t, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+    gl::set_filter_clamped(t, GL_NEAREST, GL_NEAREST);
   }
   bool needs_depth_bounds() const override { return depth_bounds_; }
   // Every feature's search and filter is capped at an eighth of the map (features.cpp).
