@@ -38,7 +38,7 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
   Scene s = test::sphere_over_plane(size, 0.5f, 0.25f, 0.8f, 16, "fuzzy");
   // The second frame would read the receiver's shadow from its cache (ReceiverCache tests):
   // here both frames run the same computation.
-  s.render.receiver_cache = false;
+  s.render.shadow_cache = false;
   s.camera.projection = Camera::Projection::Perspective;
   s.camera.position = {1.5f, 1.5f, 1.5f};
   s.camera.target = {0.0f, 0.3f, 0.0f};

@@ -318,7 +318,7 @@ TEST(ShadowMapsReuse, CameraOnlyChangesKeepTheMapsLightChangesRedoThem) {
   // ReceiverCache tests bound the difference).
   for (std::size_t i = 0; i < first.shadow.size(); ++i)
     if (first.mask[i] && first.shadow[i] == 0.0f) ASSERT_LE(again.shadow[i], 0.02f);
-  EXPECT_EQ(r.stats().receiver_cache_fills, 1u);
+  EXPECT_EQ(r.stats().shadow_cache_fills, 1u);
   r.invalidate_shadows();
   r.render();
   EXPECT_EQ(r.stats().shadow_passes, 2u);
@@ -355,7 +355,7 @@ TEST(ShadowMapsReuse, CameraOnlyChangesKeepTheMapsLightChangesRedoThem) {
 TEST(ShadowMapsReuse, AnObjectMovedRedoesTheMapsAndItsShadowFollows) {
   test::gl_context();
   Scene s = test::sphere_over_plane(64, 0.5f, 0.25f, 0.8f, 4, "sampled");
-  s.render.receiver_cache = false;  // every frame computed the same way
+  s.render.shadow_cache = false;  // every frame computed the same way
   Renderer r(s);
   const Frame first = r.render();
   Camera c = s.camera;
@@ -422,13 +422,13 @@ TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItL
     s.render.shadow_map_size = 512;
     Renderer r(s);
     const Frame direct = r.render();  // maps just rendered: the technique on every pixel
-    EXPECT_EQ(r.stats().receiver_cache_fills, 0u);
+    EXPECT_EQ(r.stats().shadow_cache_fills, 0u);
     const Frame cached = r.render();  // maps reused: the receiver reads the cache
-    EXPECT_EQ(r.stats().receiver_cache_fills, 1u);
+    EXPECT_EQ(r.stats().shadow_cache_fills, 1u);
     EXPECT_EQ(r.stats().shadow_passes, 1u);
     EXPECT_GT(r.stats().receiver_cache_w, 0);
     r.render();
-    EXPECT_EQ(r.stats().receiver_cache_fills, 1u);  // filled once while the maps stay
+    EXPECT_EQ(r.stats().shadow_cache_fills, 1u);  // filled once while the maps stay
     double se = 0.0, max_err = 0.0;
     int n = 0, differ = 0;
     for (std::size_t i = 0; i < direct.shadow.size(); ++i) {
@@ -449,6 +449,19 @@ TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItL
     Scene no_receiver = s;
     no_receiver.receiver.enabled = false;
     const std::vector<std::uint8_t> object = Renderer(no_receiver).render().mask;
+    // The objects' pixels: a triangle whose three vertices are all lit skips the technique;
+    // elsewhere the technique runs as before.
+    double object_se = 0.0;
+    int object_n = 0, object_differ = 0;
+    for (std::size_t i = 0; i < object.size(); ++i) {
+      if (!object[i] || !direct.mask[i]) continue;
+      const double e = cached.shadow[i] - direct.shadow[i];
+      object_se += e * e;
+      object_differ += e != 0.0;
+      ++object_n;
+    }
+    ASSERT_GT(object_n, 100);
+    EXPECT_LT(std::sqrt(object_se / object_n), 0.01);
     for (int y = 1; y + 1 < direct.height; ++y)
       for (int x = 1; x + 1 < direct.width; ++x) {
         float lo = 1.0f, hi = 0.0f;
@@ -472,12 +485,61 @@ TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItL
     }
 
     // Off: every frame runs the technique, reused maps give exactly the first picture.
-    s.render.receiver_cache = false;
+    s.render.shadow_cache = false;
     Renderer off(s);
     const Frame a = off.render(), b = off.render();
     EXPECT_EQ(a.shadow, b.shadow);
     EXPECT_EQ(a.shadow, direct.shadow);
-    EXPECT_EQ(off.stats().receiver_cache_fills, 0u);
+    EXPECT_EQ(off.stats().shadow_cache_fills, 0u);
+  }
+}
+
+TEST(ShadowCache, AnObjectsTrianglesLitAtEveryVertexSkipTheTechnique) {
+  test::gl_context();
+  for (const char* technique : {"sampled", "fuzzy"}) {
+    SCOPED_TRACE(technique);
+    // The sphere seen from the side: its lit top, its self-shadowed underside and the
+    // terminator's penumbra between them.
+    Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
+    s.render.shadow_map_size = 512;
+    s.camera.projection = Camera::Projection::Perspective;
+    s.camera.position = {0.9f, 0.6f, 0.9f};
+    s.camera.target = {0.0f, 0.45f, 0.0f};
+    s.camera.up = {0.0f, 1.0f, 0.0f};
+    s.camera.fov_y = 30.0f;
+    s.receiver.enabled = false;  // the objects' pixels alone
+    Renderer r(s);
+    const Frame direct = r.render();
+    const Frame cached = r.render();
+    EXPECT_EQ(r.stats().shadow_cache_fills, 1u);
+    int n = 0, lit = 0, umbra = 0, penumbra = 0, differ = 0;
+    double se = 0.0;
+    const std::vector<bool> flat_lit = flat_neighbourhood(direct, 0.0f);
+    const std::vector<bool> flat_umbra = flat_neighbourhood(direct, 1.0f);
+    for (std::size_t i = 0; i < direct.shadow.size(); ++i) {
+      if (!direct.mask[i]) continue;
+      ++n;
+      const double e = cached.shadow[i] - direct.shadow[i];
+      se += e * e;
+      differ += e != 0.0;
+      const int region = direct.region(i);
+      lit += region == 0;
+      penumbra += region == 1;
+      umbra += region == 2;
+      // Where the direct frame is flat lit or flat umbra the shortcut gives the same.
+      if (flat_lit[i]) ASSERT_EQ(cached.shadow[i], 0.0f) << i;
+      if (flat_umbra[i]) ASSERT_EQ(cached.shadow[i], 1.0f) << i;
+      // The visibility AOV is exact at both ends as well.
+      if (flat_lit[i]) ASSERT_EQ(cached.visibility[i], 1.0f) << i;
+      if (flat_umbra[i]) ASSERT_EQ(cached.visibility[i], 0.0f) << i;
+    }
+    // Every region is in view: lit triangles for the shortcut, umbra and penumbra beside them.
+    EXPECT_GT(lit, n / 10);
+    EXPECT_GT(umbra, n / 10);
+    EXPECT_GT(penumbra, 50);
+    // A triangle lit at its three vertices but crossed by a shadow thinner than itself is the
+    // shortcut's one error; on this sphere (about 7 mm triangles) there is none to speak of.
+    EXPECT_LT(std::sqrt(se / n), 0.01);
   }
 }
 

@@ -37,9 +37,9 @@ struct PassTimes {
   double shadow_ms = -1.0;  // layered shadow-map pass (all parts in one draw per mesh)
   double main_ms = -1.0;    // background, receiver and objects with the technique
   double readback_ms = -1.0;  // AOV read back to the CPU (0 when drawing into a caller's FBO)
-  // The last fill of the receiver's shadow cache (render.receiver_cache), once per maps
+  // The last fill of the receiver's shadow cache (render.shadow_cache), once per maps
   // rendered and reused; -1 before the first.
-  double receiver_cache_ms = -1.0;
+  double shadow_cache_ms = -1.0;
 };
 
 struct RenderStats {
@@ -56,11 +56,11 @@ struct RenderStats {
   // light or caster changed or invalidate_shadows(); camera-only frames reuse them.
   std::uint64_t shadow_passes = 0;
   std::size_t shadow_map_bytes = 0;   // the depth texture array
-  // The receiver's shadow cache (render.receiver_cache): its texels (0 x 0 when not used: off,
+  // The receiver's shadow cache (render.shadow_cache): its texels (0 x 0 when not used: off,
   // no plane receiver, no bounded shadow region) and how often it was filled (once after each
   // shadow pass whose maps a later frame reused).
   int receiver_cache_w = 0, receiver_cache_h = 0;
-  std::uint64_t receiver_cache_fills = 0;
+  std::uint64_t shadow_cache_fills = 0;
   int parts = 0;                      // number of shadow maps (n)
   int shadow_map_size = 0;            // side of each map, texels (after the memory cap)
   // Texels used: the mean over the parts of the fraction of a map that the casters' projected

@@ -40,12 +40,13 @@ struct RenderOptions {
   // would move by more than this many texels of the finest shadow map over it (the camera
   // still draws the full mesh; docs/rendering.md). 0 draws the full casters.
   float shadow_lod = 0.5f;
-  // Keep the plane receiver's shadow between frames that reuse the shadow maps: from the
-  // second such frame on, the receiver reads its shadow (and AOVs) from a texture laid over
-  // the region where shadows fall, filled once with the technique, instead of running the
-  // technique per pixel (docs/rendering.md, "The receiver's shadow kept"). A still or a frame
-  // whose maps were just rendered always runs the technique.
-  bool receiver_cache = true;
+  // Keep the technique's output between frames that reuse the shadow maps: on the first such
+  // frame the plane receiver's shadow is stored in a texture laid over the region where
+  // shadows fall and the objects' per vertex, and from then on the receiver reads its texture
+  // and an object's triangle whose three vertices are all lit (or all in umbra) skips the
+  // technique (docs/rendering.md, "The shadow kept while the maps are"). A still, or a frame
+  // whose maps were just rendered, always runs the technique on every pixel.
+  bool shadow_cache = true;
   // "bilinear": 2x2 hardware comparison filtering, m becomes fractional at texel edges;
   // "nearest": one comparison per part, m is an integer count.
   std::string shadow_filter = "bilinear";

@@ -33,6 +33,9 @@ void add_eval_command(CLI::App& app) {
                               "override every scene's render.shadow_lod (texels, 0 = full casters) "
                               "for the GPU techniques")
                   ->check(CLI::Range(0.0f, 8.0f));
+  cmd->add_flag("--reused", opt->reused,
+                "score the frame after a camera-only change (maps reused, shadow cache read) "
+                "instead of the first");
   cmd->add_flag("--no-plots", [opt](std::int64_t) { opt->plots = false; }, "skip the gnuplot plots");
   cmd->add_option("-o,--output,--out", *out,
                   "output folder (created; the reference cache lives in OUT/cache; --out: older name)")

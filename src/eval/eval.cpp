@@ -385,6 +385,11 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
         main_ms.push_back(std::max(t.main_ms, 0.0));
         ms.push_back(shadow_ms.back() + main_ms.back());
       }
+      if (opt.reused) {
+        // The same camera again: the maps stay, the shadow cache is filled and read.
+        renderer.set_camera(renderer.scene().camera);
+        frame = renderer.render();
+      }
       EvalRow row;
       row.scene = name;
       row.technique = spec.label;

@@ -51,7 +51,7 @@ const std::vector<Feature>& features() {
        R"(const int kTaps = clamp(128 / max(fss_part_count, 1), 16, 64);
   vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
   float cap = fss_max_kernel_fraction * size.x;  // widest kernel in texels, as pcss
-  float angle = 6.2831853 * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
+  float angle = 6.2831853 * fract(52.9829189 * fract(dot(FSS_NOISE_COORD, vec2(0.06711056, 0.00583715))));
   float seen = 0.0, total = 0.0;
   for (int i = 0; i < fss_part_count; ++i) {
     FssPart part = fss_parts[i];

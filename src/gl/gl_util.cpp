@@ -111,6 +111,7 @@ GpuMesh upload(const float* vertices, int floats, std::initializer_list<GLint> s
     offset += static_cast<GLuint>(size);
   }
   g.index_count = static_cast<GLsizei>(mesh.indices.size());
+  g.vertex_count = static_cast<GLsizei>(mesh.positions.size());
   return g;
 }
 

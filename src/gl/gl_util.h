@@ -77,6 +77,7 @@ struct GpuMesh {
   Buffer vertices;
   Buffer indices;
   GLsizei index_count = 0;
+  GLsizei vertex_count = 0;
 };
 GpuMesh upload_mesh(const Mesh& mesh);
 // Positions only (attribute 0, 12 bytes a vertex) and the index buffer: what the shadow pass

@@ -3,23 +3,44 @@
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
+in float v_cached;
 uniform vec3 u_albedo;   // linear; the base colour factor
 // The base colour texture, an sRGB texture so that sampling returns linear values (glTF 2.0,
 // 3.9.2: albedo = factor * texture). Untextured objects get a 1x1 white texel: exactly 1.0.
 uniform sampler2D u_base_color;
 uniform float u_ambient;
+uniform bool u_flip_facing;     // the object's motion mirrors it: GL's facing is reversed
+uniform bool u_vertex_cached;   // v_cached holds its vertices' shadow (surface.vert)
+uniform bool u_composite_only;  // draw(): nobody reads the AOVs, only the colour counts
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_aov;
 void main() {
   vec3 N = normalize(v_normal);
-  if (!gl_FrontFacing) N = -N;  // open scanned meshes show their inside
-  float shadow, visibility, distance;
-  fss_technique(v_world, N, shadow, visibility, distance);
+  bool front = gl_FrontFacing != u_flip_facing;
+  if (!front) N = -N;  // open scanned meshes show their inside
   vec3 direct = vec3(0.0);
   for (int i = 0; i < fss_part_count; ++i) {
     FssPart p = fss_parts[i];
     vec3 L = p.origin.w == 1.0 ? normalize(p.origin.xyz - v_world) : -p.forward.xyz;
     direct += p.forward.w * p.color.rgb * max(dot(N, L), 0.0);
+  }
+  float shadow, visibility, distance;
+  // While the maps are reused: a triangle whose three vertices are all lit is taken as lit
+  // without the technique, on the side whose normal the vertices were computed with
+  // (docs/rendering.md, "The shadow kept while the maps are reused"). Not the converse: the
+  // fuzzy technique gives exactly 1 at a few lit vertices of a scanned bunny, and triangles
+  // taken as umbra from them showed as dark patches.
+  if (u_vertex_cached && front && v_cached >= 0.9999) {
+    shadow = 0.0;
+    visibility = 1.0;
+    distance = 1.0;
+  } else if (u_composite_only && direct == vec3(0.0)) {
+    // Facing away from every part: no shadow changes this colour.
+    shadow = 1.0;
+    visibility = 0.0;
+    distance = 0.0;
+  } else {
+    fss_technique(v_world, N, shadow, visibility, distance);
   }
   vec3 albedo = u_albedo * texture(u_base_color, v_uv).rgb;
   o_color = vec4(albedo * (u_ambient + (1.0 - u_ambient) * direct * (1.0 - shadow)), 1.0);

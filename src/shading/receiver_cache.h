@@ -1,5 +1,5 @@
 #pragma once
-// The plane receiver's shadow kept between frames (render.receiver_cache). The shadow on a
+// The plane receiver's shadow kept between frames (render.shadow_cache). The shadow on a
 // plane does not depend on the camera: while the maps are reused, the technique's output over
 // the region where shadows fall (shadowmaps/shadow_region.h) is stored once in a texture laid
 // on the plane, and the receiver's pixels read it with one bilinear lookup instead of running

@@ -106,7 +106,7 @@ int receiver_cache_max_side(int map_size, int width, int height) {
 struct StateGuard {
   static constexpr int kUnits[4] = {0, 1, kBaseColorUnit, kReceiverCacheUnit};  // fss's units
   GLint fbo = 0, read_fbo = 0, program = 0, vao = 0, viewport[4] = {0, 0, 0, 0}, active = 0;
-  GLint ssbo = 0, ssbo0 = 0, depth_func = GL_LESS, cull_mode = GL_BACK;
+  GLint ssbo = 0, ssbo0 = 0, ssbo1 = 0, depth_func = GL_LESS, cull_mode = GL_BACK;
   GLint tex2d[4] = {0, 0, 0, 0}, tex_array[4] = {0, 0, 0, 0};
   GLint blend_src_rgb = GL_ONE, blend_dst_rgb = GL_ZERO, blend_src_a = GL_ONE, blend_dst_a = GL_ZERO;
   GLfloat offset_factor = 0.0f, offset_units = 0.0f;
@@ -128,6 +128,7 @@ struct StateGuard {
     glActiveTexture(active);
     glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &ssbo);
     glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, 0, &ssbo0);
+    glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, 1, &ssbo1);
     glGetIntegerv(GL_DEPTH_FUNC, &depth_func);
     glGetIntegerv(GL_CULL_FACE_MODE, &cull_mode);
     glGetBooleanv(GL_DEPTH_WRITEMASK, &depth_mask);
@@ -156,6 +157,7 @@ struct StateGuard {
     }
     glActiveTexture(active);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ssbo0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, ssbo1);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, ssbo);
     glDepthFunc(depth_func);
     glCullFace(cull_mode);
@@ -206,11 +208,14 @@ struct Renderer::Impl {
   std::vector<std::shared_ptr<const CasterLod>> caster_lod_sources;
   gl::GpuMesh receiver;
   gl::Program receiver_program, object_program, background_program, depth_program;
-  // The receiver's shadow kept while the maps are reused (render.receiver_cache): filled on
-  // the first frame that reuses them, read from then on until the maps are redrawn.
+  // The technique's output kept while the maps are reused (render.shadow_cache): filled on
+  // the first frame that reuses them, read from then on until the maps are redrawn. The
+  // receiver's over its shadow region, the objects' per vertex (one vec4 a vertex each).
   ReceiverCache receiver_cache;
-  gl::Program cache_program;
+  gl::Program cache_program, vertex_cache_program;
   bool cache_fitted = false;
+  std::vector<gl::Buffer> vertex_shadow;
+  bool vertex_cache_valid = false;
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
   int photo_w = 0, photo_h = 0;
   gl::VertexArray empty_vao;
@@ -329,7 +334,7 @@ struct Renderer::Impl {
         "src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl",
         {"the techniques' widest kernel (techniques/technique.h)",
          fmt::format("const float fss_max_kernel_fraction = {:.9g};\n", kMaxKernelFraction)}};
-    auto frag = [&](const char* main) {
+    auto with_technique = [&](const char* main) {
       std::vector<gl::ShaderSource> files = common;
       if (std::string g = technique->generated_glsl(); !g.empty())
         files.emplace_back(technique->name() + " technique's generated GLSL", std::move(g));
@@ -338,15 +343,19 @@ struct Renderer::Impl {
       return files;
     };
     receiver_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                         {GL_FRAGMENT_SHADER, frag("src/shading/receiver.frag")}});
+                                         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}});
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                       {GL_FRAGMENT_SHADER, frag("src/shading/object.frag")}});
+                                       {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}});
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
     depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                       {GL_FRAGMENT_SHADER, {"src/shading/depth_only.frag"}}});
     cache_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
-                                      {GL_FRAGMENT_SHADER, frag("src/shading/receiver_cache.frag")}});
+                                      {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_cache.frag")}});
+    // A vertex has no window position to key the techniques' per-pixel noise to: its index.
+    vertex_cache_program = gl::make_program(
+        {{GL_VERTEX_SHADER, with_technique("src/shading/vertex_cache.vert")}},
+        "#define FSS_NOISE_COORD vec2(float(gl_VertexID % 4096), float(gl_VertexID / 4096))\n");
   }
 
   void bind_shadowing(GLuint program, const glm::mat4& view_proj) {
@@ -382,7 +391,7 @@ struct Renderer::Impl {
                                          scene.render.normal_offset, region);
     stats.shadow_region_w = region_cull ? std::max(region.hi.x - region.lo.x, 0.0f) : 0.0f;
     stats.shadow_region_h = region_cull ? std::max(region.hi.y - region.lo.y, 0.0f) : 0.0f;
-    cache_fitted = region_cull && scene.render.receiver_cache && scene.receiver.enabled &&
+    cache_fitted = region_cull && scene.render.shadow_cache && scene.receiver.enabled &&
                    receiver_cache.fit(region, scene.receiver, maps->parts(),
                                       receiver_cache_max_side(maps->size(), scene.render.width,
                                                               scene.render.height));
@@ -475,6 +484,23 @@ struct Renderer::Impl {
     shadows_dirty = true;
   }
 
+  // Every object's vertices through the technique (vertex_cache.vert), drawn as points with
+  // the rasteriser off; the object pass reads them after the barrier.
+  void fill_vertex_cache() {
+    const GLuint prog = vertex_cache_program.get();
+    bind_shadowing(prog, glm::mat4(1.0f));
+    glEnable(GL_RASTERIZER_DISCARD);
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      set_model(prog, i);
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, vertex_shadow[i].get());
+      glBindVertexArray(objects[i].vao.get());
+      glDrawArrays(GL_POINTS, 0, objects[i].vertex_count);
+    }
+    glDisable(GL_RASTERIZER_DISCARD);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    vertex_cache_valid = true;
+  }
+
   // A motion that mirrors (negative determinant) turns the mesh's winding around.
   GLenum cull_face(std::size_t i) const {
     if (cull[i] == 0 || glm::determinant(glm::mat3(motion[i])) >= 0.0f) return cull[i];
@@ -502,6 +528,7 @@ struct Renderer::Impl {
 
   // The passes; `offscreen` also writes the AOV attachment and copies the photo exactly.
   void passes(GLuint target, int w, int h, bool background, bool offscreen) {
+    const bool fresh_maps = shadows_dirty;
     if (shadows_dirty) {
       shadow_timer.begin();
       maps->render(casters, scene.render.bias_slope, scene.render.bias_constant);
@@ -509,20 +536,31 @@ struct Renderer::Impl {
       shadows_dirty = false;
       ++stats.shadow_passes;
       receiver_cache.invalidate();
-    } else if (cache_fitted && !receiver_cache.valid()) {
-      // The maps are reused for the first time: keep the receiver's shadow from now on.
-      cache_timer.begin();
+      vertex_cache_valid = false;
+    }
+    // The maps are reused for the first time: keep the technique's output from now on.
+    const bool reused = !fresh_maps && scene.render.shadow_cache;
+    const bool fill_receiver = reused && cache_fitted && !receiver_cache.valid();
+    const bool fill_vertices = reused && !vertex_cache_valid && !objects.empty();
+    if (fill_receiver || fill_vertices) cache_timer.begin();
+    if (fill_receiver) {
       bind_shadowing(cache_program.get(), glm::mat4(1.0f));
-      receiver_cache.fill(cache_program.get(), empty_vao.get(), region, glm::normalize(scene.receiver.normal));
-      cache_timer.end();
-      ++stats.receiver_cache_fills;
+      receiver_cache.fill(cache_program.get(), empty_vao.get(), region,
+                          glm::normalize(scene.receiver.normal));
     }
     glm::mat4 view, proj;
     camera_matrices(scene.camera, w, h, view, proj);
     const glm::mat4 vp = proj * view;
 
-    main_timer.begin();
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
+    // Drawn with the rasteriser off, but a draw needs a complete framebuffer all the same (a
+    // headless context's default one is not).
+    if (fill_vertices) fill_vertex_cache();
+    if (fill_receiver || fill_vertices) {
+      cache_timer.end();
+      ++stats.shadow_cache_fills;
+    }
+    main_timer.begin();
     glViewport(0, 0, w, h);
     glDisable(GL_CULL_FACE);
     glEnable(GL_FRAMEBUFFER_SRGB);
@@ -599,13 +637,20 @@ struct Renderer::Impl {
     glDepthFunc(GL_EQUAL);
     glDepthMask(GL_FALSE);
     bind_shadowing(object_program.get(), vp);
-    GLint albedo_loc = glGetUniformLocation(object_program.get(), "u_albedo");
+    const GLuint op = object_program.get();
+    GLint albedo_loc = glGetUniformLocation(op, "u_albedo");
+    const bool vertex_cached = scene.render.shadow_cache && vertex_cache_valid;
+    glProgramUniform1i(op, glGetUniformLocation(op, "u_vertex_cached"), vertex_cached);
+    glProgramUniform1i(op, glGetUniformLocation(op, "u_composite_only"), !offscreen);
+    const GLint flip_loc = glGetUniformLocation(op, "u_flip_facing");
     glProgramUniform1i(object_program.get(), glGetUniformLocation(object_program.get(), "u_base_color"),
                        kBaseColorUnit);
     for (std::size_t i = 0; i < objects.size(); ++i) {
       glProgramUniform3fv(object_program.get(), albedo_loc, 1, glm::value_ptr(albedo[i]));
       glBindTextureUnit(kBaseColorUnit, base_color[i]);
-      set_model(object_program.get(), i);
+      set_model(op, i);
+      glProgramUniform1i(op, flip_loc, glm::determinant(glm::mat3(motion[i])) < 0.0f);
+      if (vertex_cached) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, vertex_shadow[i].get());
       set_cull(cull_face(i));
       glBindVertexArray(objects[i].vao.get());
       glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
@@ -660,6 +705,13 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
     }
     s.base_color.push_back(tex);
     s.stats.scene_triangles += item.mesh.triangle_count();
+  }
+  // Per object its vertices' shadow (render.shadow_cache), written and read on the GPU only.
+  for (const gl::GpuMesh& m : s.objects) {
+    GLuint id;
+    glCreateBuffers(1, &id);
+    s.vertex_shadow.emplace_back(id);
+    glNamedBufferStorage(id, static_cast<GLsizeiptr>(std::max(m.vertex_count, 1)) * 16, nullptr, 0);
   }
   // A depth receiver's mesh is drawn instead of the plane; either way it never casts shadows.
   const Mesh& receiver = prepared.receiver;
@@ -722,7 +774,7 @@ Frame Renderer::render() {
   }
   s.stats.gpu.shadow_ms = s.shadow_timer.last_ms(true);
   s.stats.gpu.main_ms = s.main_timer.last_ms(true);
-  s.stats.gpu.receiver_cache_ms = s.cache_timer.last_ms(true);
+  s.stats.gpu.shadow_cache_ms = s.cache_timer.last_ms(true);
   s.stats.gpu.readback_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return f;
@@ -734,7 +786,7 @@ void Renderer::draw(unsigned fbo, int width, int height, bool draw_background) {
   s.passes(fbo, width, height, draw_background, false);
   s.stats.gpu.shadow_ms = s.shadow_timer.last_ms(false);
   s.stats.gpu.main_ms = s.main_timer.last_ms(false);
-  s.stats.gpu.receiver_cache_ms = s.cache_timer.last_ms(false);
+  s.stats.gpu.shadow_cache_ms = s.cache_timer.last_ms(false);
   s.stats.gpu.readback_ms = 0.0;
 }
 
@@ -780,6 +832,7 @@ void Renderer::set_object_transform(std::size_t object, const glm::mat4& motion)
     throw InputError(fmt::format("set_object_transform: object {}: expected a finite, invertible "
                                  "affine transform", object));
   bool casts = false;
+  s.vertex_cache_valid = false;  // the moved vertices' shadow, and maybe every other one's
   for (std::size_t i = 0; i < s.geometry.items.size(); ++i) {
     if (s.geometry.items[i].object != object) continue;
     s.motion[i] = motion;

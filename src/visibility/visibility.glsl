@@ -1,6 +1,12 @@
 // Per receiving point: which light parts it sees, and how far it is from what blocks the
 // others (paper, "Fuzzy Soft Shadow": m, the number of visible parts, and dist, the point's
 // distance from the occluder). Needs parts.glsl.
+// The pixel that per-pixel noise (rotated tap patterns) is keyed to: the fragment's window
+// position, or what a stage without one defines before this file (vertex_cache.vert: the
+// vertex's index).
+#ifndef FSS_NOISE_COORD
+#define FSS_NOISE_COORD gl_FragCoord.xy
+#endif
 uniform sampler2DArray fss_shadow_maps;  // raw depths, compare mode off; gathered 2x2
 uniform int fss_part_count;
 uniform bool fss_filter_nearest;         // true: one texel per part, m is an integer count

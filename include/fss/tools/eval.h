@@ -88,6 +88,9 @@ struct EvalOptions {
   // Overrides every scene's render.shadow_lod (texels; 0 = full casters) for the GPU
   // techniques, to measure what the shadow level of detail changes. The reference is exact.
   std::optional<float> shadow_lod;
+  // Scores the frame after a camera-only change instead of the first: the maps reused and the
+  // technique's output read from the shadow cache (render.shadow_cache, docs/rendering.md).
+  bool reused = false;
 };
 
 struct EvalRow {
