@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <opencv2/aruco.hpp>
 #include <opencv2/aruco/charuco.hpp>
@@ -22,6 +23,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "ar/photo.h"
 #include "fss/ar/ar.h"
 #include "fss/ar/synthetic.h"
 #include "fss/error.h"
@@ -477,6 +479,101 @@ TEST_F(ArCli, MissingAndCorruptVideo) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("bad.mp4: cannot decode video"), std::string::npos) << r.err;
   EXPECT_EQ(dir_.count(), before);
+}
+
+// The default AR output keeps the photo and draws the layer where the lens puts it: a small red
+// sphere on the board's far corner, where lens distortion moves a point by pixels, lands where
+// cv::projectPoints (with the distortion coefficients) puts its centre, and every pixel away
+// from the receiver and the sphere is the photo's byte for byte.
+TEST_F(ArCli, DistortedOverlayKeepsThePhotoAndLandsWhereTheLensPutsIt) {
+  const double r = 0.006;
+  const glm::dvec3 board_point(0.2, 0.125, 0.0);  // inner corner (8, 5)
+  const glm::dvec3 up = fss::scene_from_board() * glm::dvec3(0.0, 0.0, -1.0);  // towards the camera
+  const glm::dvec3 centre = fss::scene_from_board() * board_point + r * up;
+  write(scene_, fmt::format("[ar]\n[[object]]\nshape = \"sphere\"\nradius = {}\n"
+                            "position = [{}, {}, {}]\ncolor = [1.0, 0.0, 0.0]\n",
+                            r, centre.x, centre.y, centre.z) + kLight);
+  const fs::path out = dir_.path() / "out.png", pose = dir_.path() / "pose.json";
+  const fs::path yml = photos() / "left_intrinsics.yml";
+  CliRun run = run_cli("ar " + q(scene_) + " --image " + q(photos() / "left01.jpg") +
+                       " --intrinsics " + q(yml) + " -o " + q(out) + " --pose-out " + q(pose));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const cv::Mat img = cv::imread(out.string());
+  const cv::Mat photo = fss::read_photo_bgr(photos() / "left01.jpg");
+  ASSERT_EQ(img.size(), photo.size());
+
+  std::ifstream in(pose);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string json = ss.str();
+  auto vec_after = [&](const std::string& key) {
+    const std::size_t at = json.find("\"" + key + "\": [");
+    EXPECT_NE(at, std::string::npos) << key;
+    cv::Vec3d v;
+    std::sscanf(json.c_str() + at + key.size() + 5, "%lf, %lf, %lf", &v[0], &v[1], &v[2]);
+    return v;
+  };
+  const cv::Vec3d rvec = vec_after("rendered_rvec"), tvec = vec_after("rendered_tvec");
+  cv::FileStorage fsr(yml.string(), cv::FileStorage::READ);
+  cv::Mat K, D;
+  fsr["camera_matrix"] >> K;
+  fsr["distortion_coefficients"] >> D;
+  // The sphere's centre in board coordinates (the frame the pose maps to the camera).
+  const glm::dvec3 b = glm::transpose(fss::scene_from_board()) * centre;
+  std::vector<cv::Point2d> lens, pinhole;
+  cv::projectPoints(std::vector<cv::Point3d>{{b.x, b.y, b.z}}, rvec, tvec, K, D, lens);
+  cv::projectPoints(std::vector<cv::Point3d>{{b.x, b.y, b.z}}, rvec, tvec, K, cv::Mat(), pinhole);
+  // The test can tell: here the lens moves the point by more than 1.5 px.
+  EXPECT_GT(cv::norm(lens[0] - pinhole[0]), 1.5);
+
+  // The sphere's pixels: red where the photo is grey; their centroid, weighted by redness.
+  double sw = 0.0, sx = 0.0, sy = 0.0;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      const double red = p[2] - 0.5 * (p[0] + p[1]);
+      if (red > 20.0) {
+        sw += red;
+        sx += red * x;
+        sy += red * y;
+      }
+    }
+  ASSERT_GT(sw, 0.0) << "no sphere drawn";
+  const cv::Point2d centroid(sx / sw, sy / sw);
+  EXPECT_LT(cv::norm(centroid - lens[0]), 1.0) << centroid << " vs " << lens[0];
+
+  // Away from the receiver (the inner corners plus the 25 mm margin) and the sphere, by more
+  // than 3 px: the photo's bytes.
+  const double m = 0.025;
+  std::vector<cv::Point3d> quad3 = {{-m, -m, 0}, {0.2 + m, -m, 0}, {0.2 + m, 0.125 + m, 0}, {-m, 0.125 + m, 0}};
+  std::vector<cv::Point2d> quad2;
+  cv::projectPoints(quad3, rvec, tvec, K, D, quad2);
+  cv::Mat drawn = cv::Mat::zeros(img.size(), CV_8U);
+  std::vector<cv::Point> poly;
+  // The quad's edges are curved by the lens: sample them densely.
+  for (int e = 0; e < 4; ++e)
+    for (int k = 0; k < 50; ++k) {
+      const cv::Point3d a = quad3[e], c = quad3[(e + 1) % 4];
+      const double t = k / 50.0;
+      std::vector<cv::Point2d> p;
+      cv::projectPoints(std::vector<cv::Point3d>{a + t * (c - a)}, rvec, tvec, K, D, p);
+      poly.emplace_back(cvRound(p[0].x), cvRound(p[0].y));
+    }
+  cv::fillPoly(drawn, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
+  cv::circle(drawn, cv::Point(cvRound(lens[0].x), cvRound(lens[0].y)), 20, cv::Scalar(255), cv::FILLED);
+  cv::dilate(drawn, drawn, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+  int away = 0, same = 0, changed = 0;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const bool equal = img.at<cv::Vec3b>(y, x) == photo.at<cv::Vec3b>(y, x);
+      changed += !equal;
+      if (drawn.at<std::uint8_t>(y, x)) continue;
+      ++away;
+      same += equal;
+    }
+  EXPECT_GT(away, img.rows * img.cols / 2);
+  EXPECT_GE(same, 0.995 * away) << same << " of " << away;
+  EXPECT_GT(changed, 100);  // the sphere and its shadow were drawn
 }
 
 TEST_F(ArCli, PhotoWritesPngAndPose) {

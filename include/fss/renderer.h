@@ -18,6 +18,12 @@ namespace fss {
 struct Frame {
   int width = 0, height = 0;
   std::vector<std::uint8_t> composite;  // RGB8, sRGB: the photo with objects and shadows
+  // How much of the photo shows through each pixel, linear, 255 = all of it (nothing drawn, no
+  // shadow), 0 = none (an object covers it): the receiver's attenuation, times the uncovered
+  // fraction at multisampled edges. Over a black photo the composite is the virtual layer,
+  // premultiplied: composite = layer + transmittance * photo in linear light (the AR overlay
+  // that is warped into a distorted photo, docs/ar.md).
+  std::vector<std::uint8_t> transmittance;
   // Arbitrary output variables, defined on every receiving pixel (receiver and objects);
   // 0 where nothing is seen (mask 0).
   std::vector<float> shadow;      // 0 = lit .. 1 = umbra
@@ -93,8 +99,8 @@ class Renderer {
 
   // Draws the composite into the caller's framebuffer `fbo` (0 = default) over a
   // width x height viewport: the photograph (if the scene has one and `draw_background`),
-  // the receiver's shadow multiplied into what is there, then the objects. GL state that it
-  // changes is restored.
+  // the receiver's shadow multiplied into what is there, then the objects. Alpha and the AOV
+  // attachment are left as they are. GL state that it changes is restored.
   void draw(unsigned fbo, int width, int height, bool draw_background = true);
 
   // For AR: a new camera (e.g. from tracking) or photograph each frame.

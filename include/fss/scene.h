@@ -207,7 +207,9 @@ struct ArOptions {
   PoseSmoothing smoothing;
   int lost_frames = 15;            // video: frames the last pose is kept once the target is lost
   float margin = 0.025f;           // receiver extent beyond the target's outer points, metres
-  bool undistort = true;           // undistort the photo with the calibration's coefficients
+  // true: undistort the photo with the calibration's coefficients and render over it; false
+  // (default): keep the photo and distort the virtual layer onto it (docs/ar.md).
+  bool undistort = false;
   bool present = false;            // the file has an [ar] table (fss render refuses such a scene)
 };
 

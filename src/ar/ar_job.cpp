@@ -1,16 +1,18 @@
 // `fss ar`: a photo or a video in, the scene composited over it out.
 //
 // Lens distortion: the pose is solved on the detected (distorted) corners with the
-// calibration's distortion coefficients, so rvec/tvec compare with calibrateCamera's. The
-// photo is then undistorted with the same camera matrix (cv::undistort, newCameraMatrix = K)
-// and the scene is rendered with the pinhole model K: the output is the undistorted photo with
-// the virtual objects, and wherever nothing virtual is drawn and no shadow falls its pixels
-// are the undistorted photo's bytes.
+// calibration's distortion coefficients, so rvec/tvec compare with calibrateCamera's. By
+// default the photo is kept: the scene is rendered with the pinhole model over a slightly
+// larger field and warped into the photo's distorted image (ar/distorted_overlay.h), so that
+// wherever nothing virtual is drawn and no shadow falls the output is the photo's bytes.
+// With `undistort = true` the photo is undistorted instead (cv::initUndistortRectifyMap with
+// newCameraMatrix = K) and the scene rendered over it with K.
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <optional>
 
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
@@ -19,6 +21,7 @@
 #include <opencv2/videoio.hpp>
 #include <spdlog/spdlog.h>
 
+#include "ar/distorted_overlay.h"
 #include "ar/photo.h"
 #include "ar/video_io.h"
 #include "fss/ar/environment.h"
@@ -54,14 +57,17 @@ Intrinsics intrinsics_for(const ArOptions& ar, int w, int h) {
   return fit_intrinsics(load_intrinsics(ar.intrinsics), w, h);
 }
 
+bool has_distortion(const Intrinsics& k) {
+  for (double d : k.distortion)
+    if (d != 0.0) return true;
+  return false;
+}
+
 // Undistortion as a remap table, built once per image size.
 class Undistorter {
  public:
   Undistorter(const Intrinsics& k, int w, int h, bool enabled) {
-    if (!enabled || k.distortion.empty()) return;
-    bool any = false;
-    for (double d : k.distortion) any = any || d != 0.0;
-    if (!any) return;
+    if (!enabled || !has_distortion(k)) return;
     cv::Mat K = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
     cv::initUndistortRectifyMap(K, cv::Mat(k.distortion, true), cv::Mat(), K, cv::Size(w, h),
                                 CV_16SC2, map1_, map2_);
@@ -78,6 +84,17 @@ class Undistorter {
  private:
   cv::Mat map1_, map2_;
 };
+
+// A BGR8 picture written as fss writes a composite (PNG or EXR by the name, atomically).
+void write_bgr(const cv::Mat& bgr, const std::filesystem::path& path) {
+  Frame f;
+  f.width = bgr.cols;
+  f.height = bgr.rows;
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  f.composite.assign(rgb.data, rgb.data + rgb.total() * 3);
+  write_composite(f, path);
+}
 
 std::string vec_json(const glm::dvec3& v) {
   return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v.x, v.y, v.z);
@@ -142,16 +159,28 @@ ArResult run_image(const ArJob& job) {
   spdlog::info("{}: {} corners by {}, reprojection RMS {:.3f} px", name, m.points, m.detector,
                m.rms_px);
 
-  Undistorter und(k, bgr.cols, bgr.rows, ar.undistort);
-  cv::Mat rgb = und.rgb(bgr);
   HeadlessContext context;
   spdlog::info("GL: {}", context.description());
-  Scene scene = ar_scene(job.scene, k, bgr.cols, bgr.rows);
-  Renderer renderer(prepare_scene_with_environment(scene));
-  renderer.set_camera(ar_camera(scene.camera, k, m.rvec, m.tvec));
-  renderer.set_background(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows);
-  Frame frame = renderer.render();
-  write_composite(frame, job.output);
+  if (!ar.undistort && has_distortion(k)) {
+    // The photo kept, the layer distorted onto it.
+    const DistortedOverlay overlay(k, bgr.cols, bgr.rows);
+    spdlog::info("{}: the layer rendered over a {}x{} pinhole field, distorted onto the {}x{} photo",
+                 name, overlay.render_width(), overlay.render_height(), bgr.cols, bgr.rows);
+    const Intrinsics& rk = overlay.render_intrinsics();
+    Scene scene = ar_scene(job.scene, rk, overlay.render_width(), overlay.render_height());
+    Renderer renderer(prepare_scene_with_environment(scene));
+    renderer.set_camera(ar_camera(scene.camera, rk, m.rvec, m.tvec));
+    renderer.set_background(overlay.black().data(), overlay.render_width(), overlay.render_height());
+    write_bgr(overlay.composite(renderer.render(), bgr), job.output);
+  } else {
+    Undistorter und(k, bgr.cols, bgr.rows, ar.undistort);
+    cv::Mat rgb = und.rgb(bgr);
+    Scene scene = ar_scene(job.scene, k, bgr.cols, bgr.rows);
+    Renderer renderer(prepare_scene_with_environment(scene));
+    renderer.set_camera(ar_camera(scene.camera, k, m.rvec, m.tvec));
+    renderer.set_background(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows);
+    write_composite(renderer.render(), job.output);
+  }
   if (!job.pose_out.empty())
     write_pose_json(job.pose_out, name, k, {FrameRecord{m, "tracked", m.rvec, m.tvec}}, 0.0);
   ArResult r;
@@ -185,12 +214,23 @@ ArResult run_video(const ArJob& job) {
   const int total = count > 0 ? static_cast<int>(count) : 0;
   const Intrinsics k = intrinsics_for(ar, W, H);
   Tracker tracker(ar.target, k);
+  const bool distort_overlay = !ar.undistort && has_distortion(k);
   Undistorter und(k, W, H, ar.undistort);
+  std::optional<DistortedOverlay> overlay;
+  if (distort_overlay) {
+    overlay.emplace(k, W, H);
+    spdlog::info("{}: the layer rendered over a {}x{} pinhole field, distorted onto the {}x{} frames",
+                 name, overlay->render_width(), overlay->render_height(), W, H);
+  }
+  // The camera the scene is rendered with: k, or the overlay's pinhole over its wider field.
+  const Intrinsics rk = overlay ? overlay->render_intrinsics() : k;
+  const int RW = overlay ? overlay->render_width() : W, RH = overlay ? overlay->render_height() : H;
 
   HeadlessContext context;
   spdlog::info("GL: {}", context.description());
-  Scene scene = ar_scene(job.scene, k, W, H);
+  Scene scene = ar_scene(job.scene, rk, RW, RH);
   Renderer renderer(prepare_scene_with_environment(scene));
+  if (overlay) renderer.set_background(overlay->black().data(), RW, RH);
 
   VideoEncoder encoder(job.output, fps, W, H);
   spdlog::info("{}: {}x{} at {:.3g} fps, {} frames; encoding with {}", name, W, H, fps, total,
@@ -242,23 +282,30 @@ ArResult run_video(const ArJob& job) {
         rec.state = "lost";
       }
     }
-    cv::Mat rgb = und.rgb(bgr);
     cv::Mat out_bgr;
     if (rec.state == "lost") {
-      cv::cvtColor(rgb, out_bgr, cv::COLOR_RGB2BGR);
+      if (overlay) out_bgr = bgr;
+      else cv::cvtColor(und.rgb(bgr), out_bgr, cv::COLOR_RGB2BGR);
     } else {
       rec.rvec = rvec;
       rec.tvec = tvec;
-      renderer.set_camera(ar_camera(scene.camera, k, rvec, tvec));
-      renderer.set_background(rgb.ptr<std::uint8_t>(), W, H);
+      renderer.set_camera(ar_camera(scene.camera, rk, rvec, tvec));
+      cv::Mat rgb;
+      if (!overlay) {
+        rgb = und.rgb(bgr);
+        renderer.set_background(rgb.ptr<std::uint8_t>(), W, H);
+      }
       if (job.redraw_shadows) renderer.invalidate_shadows();
       const auto r0 = std::chrono::steady_clock::now();
       Frame f = renderer.render();
+      if (overlay) out_bgr = overlay->composite(f, bgr);
       result.render_ms +=
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - r0).count();
       ++result.drawn;
-      cv::Mat comp(H, W, CV_8UC3, f.composite.data());
-      cv::cvtColor(comp, out_bgr, cv::COLOR_RGB2BGR);
+      if (!overlay) {
+        cv::Mat comp(H, W, CV_8UC3, f.composite.data());
+        cv::cvtColor(comp, out_bgr, cv::COLOR_RGB2BGR);
+      }
     }
     encoder.write(out_bgr);
     result.poses.push_back(rec.m);

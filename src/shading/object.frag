@@ -43,6 +43,7 @@ void main() {
     fss_technique(v_world, N, shadow, visibility, distance);
   }
   vec3 albedo = u_albedo * texture(u_base_color, v_uv).rgb;
-  o_color = vec4(albedo * (u_ambient + (1.0 - u_ambient) * direct * (1.0 - shadow)), 1.0);
+  // Alpha 0: nothing of the background shows through an object (Frame::transmittance).
+  o_color = vec4(albedo * (u_ambient + (1.0 - u_ambient) * direct * (1.0 - shadow)), 0.0);
   o_aov = vec4(shadow, visibility, distance, 1.0);
 }

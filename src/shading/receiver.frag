@@ -31,6 +31,8 @@ void main() {
   } else if (!lit) {
     fss_technique(v_world, N, shadow, visibility, distance);
   }
-  o_color = vec4(vec3(1.0 - (1.0 - u_ambient) * shadow), 1.0);
+  // Alpha is the background's transmittance (Frame::transmittance): multiplied the same way.
+  float attenuation = 1.0 - (1.0 - u_ambient) * shadow;
+  o_color = vec4(vec3(attenuation), attenuation);
   o_aov = vec4(shadow, visibility, distance, 1.0);
 }

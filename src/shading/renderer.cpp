@@ -605,7 +605,9 @@ struct Renderer::Impl {
       glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
     }
     glDisable(GL_CULL_FACE);
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    // Offscreen, alpha carries the photo's transmittance (Frame::transmittance); a caller's
+    // framebuffer keeps its own alpha.
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, offscreen ? GL_TRUE : GL_FALSE);
     if (scene.receiver.enabled) {
       // Multiply the photo by the receiver's attenuation (linear space, sRGB framebuffer).
       glEnablei(GL_BLEND, 0);
@@ -757,11 +759,13 @@ Frame Renderer::render() {
   f.visibility.resize(N);
   f.distance.resize(N);
   f.mask.resize(N);
+  f.transmittance.resize(N);
   for (int y = 0; y < H; ++y) {
     const std::size_t src_row = static_cast<std::size_t>(H - 1 - y) * W;
     for (int x = 0; x < W; ++x) {
       const std::size_t si = src_row + x, di = static_cast<std::size_t>(y) * W + x;
       for (int c = 0; c < 3; ++c) f.composite[3 * di + c] = rgba[4 * si + c];
+      f.transmittance[di] = rgba[4 * si + 3];
       // With multisampling, alpha is the covered fraction of the pixel's samples: dividing by
       // it keeps the AOVs those of the surface, not diluted by the background at edges.
       const float cover = aov[4 * si + 3];
