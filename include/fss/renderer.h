@@ -43,8 +43,9 @@ struct PassTimes {
   double shadow_ms = -1.0;  // layered shadow-map pass (all parts in one draw per mesh)
   double main_ms = -1.0;    // background, receiver and objects with the technique
   double readback_ms = -1.0;  // AOV read back to the CPU (0 when drawing into a caller's FBO)
-  // The last fill of the receiver's shadow cache (render.shadow_cache), once per maps
-  // rendered and reused; -1 before the first.
+  // The last fill of the shadow cache (render.shadow_cache: the receiver's texture and the
+  // objects' per-vertex shadow), once per set of maps that a later frame reuses; -1 before the
+  // first.
   double shadow_cache_ms = -1.0;
 };
 
@@ -62,9 +63,9 @@ struct RenderStats {
   // light or caster changed or invalidate_shadows(); camera-only frames reuse them.
   std::uint64_t shadow_passes = 0;
   std::size_t shadow_map_bytes = 0;   // the depth texture array
-  // The receiver's shadow cache (render.shadow_cache): its texels (0 x 0 when not used: off,
-  // no plane receiver, no bounded shadow region) and how often it was filled (once after each
-  // shadow pass whose maps a later frame reused).
+  // The shadow cache (render.shadow_cache): the receiver texture's texels (0 x 0 when there is
+  // none: off, no plane receiver, no bounded shadow region) and how often the cache was filled
+  // (once after each shadow pass whose maps a later frame reused).
   int receiver_cache_w = 0, receiver_cache_h = 0;
   std::uint64_t shadow_cache_fills = 0;
   int parts = 0;                      // number of shadow maps (n)
