@@ -155,6 +155,16 @@ TEST(ArFrames, CameraMatricesProjectBoardCornersWhereOpenCVDoes) {
   EXPECT_GT((fss::scene_from_board() * glm::dvec3(0, 0, -0.05)).y, 0.0);
 }
 
+TEST(ArFrames, ArScenesAreMultisampledUnlessTheFileSaysOtherwise) {
+  const fss::Intrinsics k = fss::default_intrinsics(640, 480);
+  const fss::Scene plain = fss::parse_scene(std::string("[ar]\n") + kLight, "plain.toml", ".");
+  EXPECT_EQ(fss::ar_scene(plain, k, 640, 480).render.msaa, fss::kArMsaa);
+  const fss::Scene one = fss::parse_scene(std::string("[ar]\n[render]\nmsaa = 1\n") + kLight, "one.toml", ".");
+  EXPECT_EQ(fss::ar_scene(one, k, 640, 480).render.msaa, 1);
+  // A scene without [ar] keeps one sample.
+  EXPECT_EQ(fss::parse_scene(kLight, "still.toml", ".").render.msaa, 1);
+}
+
 TEST(ArFrames, CornerOrderFallbackTakesTheTopLeftCornerFirst) {
   std::vector<glm::dvec2> c;
   for (int r = 0; r < 2; ++r)

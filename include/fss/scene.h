@@ -55,6 +55,9 @@ struct RenderOptions {
   // and shadow-catcher edges, resolved in linear space. The AOVs are resolved too (averaged
   // over a pixel's samples at edges), so exact per-pixel tests and `fss eval` use 1.
   int msaa = 1;
+  // The file set msaa: an AR scene (fss::ar_scene) otherwise takes 4, since its output is a
+  // picture to look at, where aliased silhouettes over a photo show at once.
+  bool msaa_set = false;
   // Shadow rays per area light and pixel of the ray-traced reference (fss/tools/reference.h).
   int reference_samples = 1024;
   // Every other [render] key, as written: each technique reads its own (fis and

@@ -266,6 +266,7 @@ Scene ar_scene(const Scene& scene, const Intrinsics& k, int width, int height) {
   Scene s = scene;
   s.render.width = width;
   s.render.height = height;
+  if (!s.render.msaa_set) s.render.msaa = kArMsaa;
   s.background.image.clear();  // the photo comes per frame (Renderer::set_background)
   s.camera = ar_camera(scene.camera, k, glm::dvec3(0.0), glm::dvec3(0.0, 0.0, 1.0));
   const TargetGeometry g = target_geometry(scene.ar.target);

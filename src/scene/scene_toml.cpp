@@ -448,7 +448,8 @@ class SceneReader {
     if (r.parts(parts)) o.parts = parts;
     // Rays per pixel and area light of the reference: bounded, or a typo is days of tracing.
     r.positive_int("reference_samples", o.reference_samples, kMaxReferenceSamples);
-    if (r.positive_int("msaa", o.msaa) && o.msaa != 1 && o.msaa != 2 && o.msaa != 4 && o.msaa != 8)
+    o.msaa_set = r.positive_int("msaa", o.msaa);
+    if (o.msaa_set && o.msaa != 1 && o.msaa != 2 && o.msaa != 4 && o.msaa != 8)
       r.fail("msaa", fmt::format("expected 1, 2, 4 or 8 samples per pixel, got {}", o.msaa));
     // Every other key must belong to some technique: each reads (and checks) its own.
     check_technique_parameters(o.technique_options);

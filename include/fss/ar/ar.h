@@ -105,8 +105,11 @@ class PoseFilter {
 // The scene's AR camera: intrinsics and the pose composed with the fixed board -> scene frame.
 Camera ar_camera(const Camera& base, const Intrinsics& k, const glm::dvec3& rvec,
                  const glm::dvec3& tvec);
+// Samples per pixel of an AR render whose scene file does not set render.msaa.
+inline constexpr int kArMsaa = 4;
 // The scene prepared for AR at the image size: render size = image size, receiver = the
-// target's plane with `ar.margin` around the target.
+// target's plane with `ar.margin` around the target, render.msaa = kArMsaa unless the file
+// set it.
 Scene ar_scene(const Scene& scene, const Intrinsics& k, int width, int height);
 
 // The longest video fss ar reads or writes (about 55 minutes at 30 fps): `fss ar --video`
