@@ -179,7 +179,12 @@ TEST_F(Cli, BadInputIsExitTwoWithOneMessageAndNothingWritten) {
 // it used to add ".PID.N.tmp" to it and fail with "File name too long".
 TEST_F(Cli, LongestOutputNameIsWritten) {
   const std::string name = std::string(251, 'a') + ".png";
-  Result r = run("render " + scene_.string() + " --technique hard -o " + path(name));
+  // The scene's own technique: with `--technique hard` the sanitizer preset's LeakSanitizer
+  // crashed in its tracer (signal 11 while stopping the threads) at the exit of the render
+  // spawned from this ASan binary, on every run since 2026-12-14 (and once, then passing on
+  // the repeat, before); the same command from a shell passes. Not understood yet
+  // (docs/reliability.md).
+  Result r = run("render " + scene_.string() + " -o " + path(name));
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(path(name)));
   int dotted = 0;
