@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -47,6 +48,11 @@ Mesh weld_positions(const Mesh& mesh, bool normals = true);
 // back faces, so the renderer culls them.
 enum class Closure { Open, Outward, Inward };
 Closure mesh_closure(const Mesh& mesh);
+// The sphere around every point of `sets` that the shadow casters are bounded by (the parts'
+// frusta, the reference's scale): centred on their bounding box, reaching the farthest point.
+// Centre 0 and radius 0 when there are no points.
+void bounding_sphere(std::span<const std::vector<glm::vec3>* const> sets, glm::vec3& center,
+                     float& radius);
 // Drops vertices that no triangle uses and renumbers the rest in first-use order; clears the
 // normals and uvs (the caller recomputes what it needs).
 void drop_unused_vertices(Mesh& mesh);

@@ -109,27 +109,28 @@ SceneGeometry build_geometry(const Scene& scene) {
     }
   }
 
+  std::vector<const std::vector<glm::vec3>*> casters;
+  for (const auto& item : g.items)
+    if (item.cast_shadows) casters.push_back(&item.mesh.positions);
+  bounding_sphere(casters, g.caster_center, g.caster_radius);
+  return g;
+}
+
+void bounding_sphere(std::span<const std::vector<glm::vec3>* const> sets, glm::vec3& center,
+                     float& radius) {
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
   bool any = false;
-  for (const auto& item : g.items) {
-    if (!item.cast_shadows || item.mesh.positions.empty()) continue;
-    lo = glm::min(lo, item.mesh.min_corner());
-    hi = glm::max(hi, item.mesh.max_corner());
-    any = true;
-  }
-  if (any) {
-    g.caster_center = 0.5f * (lo + hi);
-    float r2 = 0.0f;
-    for (const auto& item : g.items) {
-      if (!item.cast_shadows) continue;
-      for (const auto& p : item.mesh.positions) {
-        const glm::vec3 d = p - g.caster_center;
-        r2 = std::max(r2, glm::dot(d, d));
-      }
+  for (const auto* set : sets)
+    for (const glm::vec3& p : *set) {
+      lo = glm::min(lo, p);
+      hi = glm::max(hi, p);
+      any = true;
     }
-    g.caster_radius = std::sqrt(r2);
-  }
-  return g;
+  center = any ? 0.5f * (lo + hi) : glm::vec3(0.0f);
+  float r2 = 0.0f;
+  for (const auto* set : sets)
+    for (const glm::vec3& p : *set) r2 = std::max(r2, glm::dot(p - center, p - center));
+  radius = std::sqrt(r2);
 }
 
 Mesh receiver_mesh(const Receiver& r) {

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -329,19 +328,20 @@ struct Renderer::Impl {
     glTextureSubImage2D(photo.get(), 0, 0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
   }
 
-  void build_programs() {
-    const std::vector<gl::ShaderSource> common = {
+  // The shared GLSL, the technique's and then `main`: every stage that runs the technique.
+  std::vector<gl::ShaderSource> with_technique(const char* main) const {
+    std::vector<gl::ShaderSource> files = {
         "src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl",
         {"the techniques' widest kernel (techniques/technique.h)",
          fmt::format("const float fss_max_kernel_fraction = {:.9g};\n", kMaxKernelFraction)}};
-    auto with_technique = [&](const char* main) {
-      std::vector<gl::ShaderSource> files = common;
-      if (std::string g = technique->generated_glsl(); !g.empty())
-        files.emplace_back(technique->name() + " technique's generated GLSL", std::move(g));
-      for (auto& f : technique->shader_files()) files.push_back(f);
-      files.push_back(main);
-      return files;
-    };
+    if (std::string g = technique->generated_glsl(); !g.empty())
+      files.emplace_back(technique->name() + " technique's generated GLSL", std::move(g));
+    for (auto& f : technique->shader_files()) files.push_back(f);
+    files.push_back(main);
+    return files;
+  }
+
+  void build_programs() {
     receiver_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                          {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}});
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
@@ -350,6 +350,13 @@ struct Renderer::Impl {
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
     depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                       {GL_FRAGMENT_SHADER, {"src/shading/depth_only.frag"}}});
+    // Compiled on the first fill (ensure_cache_programs): a still never needs them.
+    cache_program = gl::Program();
+    vertex_cache_program = gl::Program();
+  }
+
+  void ensure_cache_programs() {
+    if (cache_program) return;
     cache_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                       {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_cache.frag")}});
     // A vertex has no window position to key the techniques' per-pixel noise to: its index.
@@ -421,26 +428,13 @@ struct Renderer::Impl {
   // What every part's frustum is fitted to: the casters' vertices where their motions put them.
   void update_caster_bounds() {
     caster_bounds.points.clear();
-    glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
     for (std::size_t i = 0; i < geometry.items.size(); ++i) {
       if (!geometry.items[i].cast_shadows) continue;
-      for (const glm::vec3& p : geometry.items[i].mesh.positions) {
-        const glm::vec3 q(motion[i] * glm::vec4(p, 1.0f));
-        caster_bounds.points.push_back(q);
-        lo = glm::min(lo, q);
-        hi = glm::max(hi, q);
-      }
+      for (const glm::vec3& p : geometry.items[i].mesh.positions)
+        caster_bounds.points.emplace_back(motion[i] * glm::vec4(p, 1.0f));
     }
-    if (caster_bounds.points.empty()) {
-      caster_bounds.center = glm::vec3(0.0f);
-      caster_bounds.radius = 0.0f;
-      return;
-    }
-    caster_bounds.center = 0.5f * (lo + hi);
-    float r2 = 0.0f;
-    for (const glm::vec3& q : caster_bounds.points)
-      r2 = std::max(r2, glm::dot(q - caster_bounds.center, q - caster_bounds.center));
-    caster_bounds.radius = std::sqrt(r2);
+    const std::vector<glm::vec3>* all[1] = {&caster_bounds.points};
+    bounding_sphere(all, caster_bounds.center, caster_bounds.radius);
   }
 
   // The shadow pass's casters: each caster object's own mesh, or its level of detail for
@@ -487,6 +481,14 @@ struct Renderer::Impl {
   // Every object's vertices through the technique (vertex_cache.vert), drawn as points with
   // the rasteriser off; the object pass reads them after the barrier.
   void fill_vertex_cache() {
+    // Per object its vertices' shadow, written and read on the GPU only; made on the first fill.
+    for (std::size_t i = vertex_shadow.size(); i < objects.size(); ++i) {
+      GLuint id;
+      glCreateBuffers(1, &id);
+      vertex_shadow.emplace_back(id);
+      glNamedBufferStorage(id, static_cast<GLsizeiptr>(std::max(objects[i].vertex_count, 1)) * 16,
+                           nullptr, 0);
+    }
     const GLuint prog = vertex_cache_program.get();
     bind_shadowing(prog, glm::mat4(1.0f));
     glEnable(GL_RASTERIZER_DISCARD);
@@ -538,11 +540,15 @@ struct Renderer::Impl {
       receiver_cache.invalidate();
       vertex_cache_valid = false;
     }
-    // The maps are reused for the first time: keep the technique's output from now on.
-    const bool reused = !fresh_maps && scene.render.shadow_cache;
-    const bool fill_receiver = reused && cache_fitted && !receiver_cache.valid();
-    const bool fill_vertices = reused && !vertex_cache_valid && !objects.empty();
-    if (fill_receiver || fill_vertices) cache_timer.begin();
+    // The maps are reused for the first time: keep the technique's output from now on
+    // (cache_fitted already says render.shadow_cache).
+    const bool fill_receiver = !fresh_maps && cache_fitted && !receiver_cache.valid();
+    const bool fill_vertices =
+        !fresh_maps && scene.render.shadow_cache && !vertex_cache_valid && !objects.empty();
+    if (fill_receiver || fill_vertices) {
+      ensure_cache_programs();
+      cache_timer.begin();
+    }
     if (fill_receiver) {
       bind_shadowing(cache_program.get(), glm::mat4(1.0f));
       receiver_cache.fill(cache_program.get(), empty_vao.get(), region,
@@ -622,7 +628,7 @@ struct Renderer::Impl {
       glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_v"), 1, glm::value_ptr(region.v));
       glProgramUniform4f(rp, glGetUniformLocation(rp, "u_region"), region.lo.x, region.lo.y,
                          region.hi.x, region.hi.y);
-      const bool cached = cache_fitted && receiver_cache.valid();
+      const bool cached = receiver_cache.valid();  // never filled unless fitted
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
       // Its own unit even when unused: a sampler left on unit 0 (the shadow maps' array, another
       // sampler type) makes the draw invalid.
@@ -641,7 +647,7 @@ struct Renderer::Impl {
     bind_shadowing(object_program.get(), vp);
     const GLuint op = object_program.get();
     GLint albedo_loc = glGetUniformLocation(op, "u_albedo");
-    const bool vertex_cached = scene.render.shadow_cache && vertex_cache_valid;
+    const bool vertex_cached = vertex_cache_valid;  // never filled with the cache off
     glProgramUniform1i(op, glGetUniformLocation(op, "u_vertex_cached"), vertex_cached);
     glProgramUniform1i(op, glGetUniformLocation(op, "u_composite_only"), !offscreen);
     const GLint flip_loc = glGetUniformLocation(op, "u_flip_facing");
@@ -707,13 +713,6 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
     }
     s.base_color.push_back(tex);
     s.stats.scene_triangles += item.mesh.triangle_count();
-  }
-  // Per object its vertices' shadow (render.shadow_cache), written and read on the GPU only.
-  for (const gl::GpuMesh& m : s.objects) {
-    GLuint id;
-    glCreateBuffers(1, &id);
-    s.vertex_shadow.emplace_back(id);
-    glNamedBufferStorage(id, static_cast<GLsizeiptr>(std::max(m.vertex_count, 1)) * 16, nullptr, 0);
   }
   // A depth receiver's mesh is drawn instead of the plane; either way it never casts shadows.
   const Mesh& receiver = prepared.receiver;
