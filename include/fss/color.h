@@ -3,6 +3,7 @@
 // textures apply them. The one CPU copy for the core and every layer above it.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace fss {
 
@@ -18,6 +19,11 @@ inline double srgb_to_linear(double c) {
 inline float linear_to_srgb(float c) {
   c = std::clamp(c, 0.0f, 1.0f);
   return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+// Linear light -> 8-bit sRGB, as the GL sRGB framebuffer stores it.
+inline std::uint8_t linear_to_srgb8(float c) {
+  return static_cast<std::uint8_t>(std::lround(linear_to_srgb(c) * 255.0f));
 }
 
 }  // namespace fss

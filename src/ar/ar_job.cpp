@@ -96,6 +96,57 @@ void write_bgr(const cv::Mat& bgr, const std::filesystem::path& path) {
   write_composite(f, path);
 }
 
+// Where a photo and the render meet (see the top of this file): by default the layer is
+// distorted onto the photo as it is; with `undistort = true` the render goes over the photo
+// undistorted with K (a lens without distortion takes that path either way: it is exact).
+class PhotoCompositor {
+ public:
+  PhotoCompositor(const Intrinsics& k, int w, int h, bool undistort, const std::string& name)
+      : k_(k), w_(w), h_(h), undistorter_(k, w, h, undistort) {
+    if (undistort || !has_distortion(k)) return;
+    overlay_.emplace(k, w, h);
+    spdlog::info("{}: the layer rendered over a {}x{} pinhole field, distorted onto the {}x{} photo",
+                 name, overlay_->render_width(), overlay_->render_height(), w, h);
+  }
+  // The camera and image size the scene is rendered with.
+  const Intrinsics& camera() const { return overlay_ ? overlay_->render_intrinsics() : k_; }
+  int width() const { return overlay_ ? overlay_->render_width() : w_; }
+  int height() const { return overlay_ ? overlay_->render_height() : h_; }
+  // Once, for a renderer made for camera(), width() and height(): the layer's black photo.
+  void attach(Renderer& renderer) const {
+    if (overlay_)
+      renderer.set_background(overlay_->black().data(), overlay_->render_width(),
+                              overlay_->render_height());
+  }
+  // Before each render of the photo `bgr`: the undistorted photo as its background.
+  void set_photo(Renderer& renderer, const cv::Mat& bgr) const {
+    if (overlay_) return;
+    const cv::Mat rgb = undistorter_.rgb(bgr);
+    renderer.set_background(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows);
+  }
+  // The output picture, BGR8 at the photo's size: the render over `bgr`.
+  cv::Mat compose(const Frame& frame, const cv::Mat& bgr) const {
+    if (overlay_) return overlay_->composite(frame, bgr);
+    cv::Mat out;
+    cv::cvtColor(cv::Mat(h_, w_, CV_8UC3, const_cast<std::uint8_t*>(frame.composite.data())), out,
+                 cv::COLOR_RGB2BGR);
+    return out;
+  }
+  // The output picture when nothing is rendered (no pose).
+  cv::Mat photo_alone(const cv::Mat& bgr) const {
+    if (overlay_) return bgr;
+    cv::Mat out;
+    cv::cvtColor(undistorter_.rgb(bgr), out, cv::COLOR_RGB2BGR);
+    return out;
+  }
+
+ private:
+  Intrinsics k_;
+  int w_, h_;
+  Undistorter undistorter_;
+  std::optional<DistortedOverlay> overlay_;
+};
+
 std::string vec_json(const glm::dvec3& v) {
   return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v.x, v.y, v.z);
 }
@@ -159,28 +210,15 @@ ArResult run_image(const ArJob& job) {
   spdlog::info("{}: {} corners by {}, reprojection RMS {:.3f} px", name, m.points, m.detector,
                m.rms_px);
 
+  const PhotoCompositor photo(k, bgr.cols, bgr.rows, ar.undistort, name);
   HeadlessContext context;
   spdlog::info("GL: {}", context.description());
-  if (!ar.undistort && has_distortion(k)) {
-    // The photo kept, the layer distorted onto it.
-    const DistortedOverlay overlay(k, bgr.cols, bgr.rows);
-    spdlog::info("{}: the layer rendered over a {}x{} pinhole field, distorted onto the {}x{} photo",
-                 name, overlay.render_width(), overlay.render_height(), bgr.cols, bgr.rows);
-    const Intrinsics& rk = overlay.render_intrinsics();
-    Scene scene = ar_scene(job.scene, rk, overlay.render_width(), overlay.render_height());
-    Renderer renderer(prepare_scene_with_environment(scene));
-    renderer.set_camera(ar_camera(scene.camera, rk, m.rvec, m.tvec));
-    renderer.set_background(overlay.black().data(), overlay.render_width(), overlay.render_height());
-    write_bgr(overlay.composite(renderer.render(), bgr), job.output);
-  } else {
-    Undistorter und(k, bgr.cols, bgr.rows, ar.undistort);
-    cv::Mat rgb = und.rgb(bgr);
-    Scene scene = ar_scene(job.scene, k, bgr.cols, bgr.rows);
-    Renderer renderer(prepare_scene_with_environment(scene));
-    renderer.set_camera(ar_camera(scene.camera, k, m.rvec, m.tvec));
-    renderer.set_background(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows);
-    write_composite(renderer.render(), job.output);
-  }
+  Scene scene = ar_scene(job.scene, photo.camera(), photo.width(), photo.height());
+  Renderer renderer(prepare_scene_with_environment(scene));
+  photo.attach(renderer);
+  renderer.set_camera(ar_camera(scene.camera, photo.camera(), m.rvec, m.tvec));
+  photo.set_photo(renderer, bgr);
+  write_bgr(photo.compose(renderer.render(), bgr), job.output);
   if (!job.pose_out.empty())
     write_pose_json(job.pose_out, name, k, {FrameRecord{m, "tracked", m.rvec, m.tvec}}, 0.0);
   ArResult r;
@@ -214,23 +252,13 @@ ArResult run_video(const ArJob& job) {
   const int total = count > 0 ? static_cast<int>(count) : 0;
   const Intrinsics k = intrinsics_for(ar, W, H);
   Tracker tracker(ar.target, k);
-  const bool distort_overlay = !ar.undistort && has_distortion(k);
-  Undistorter und(k, W, H, ar.undistort);
-  std::optional<DistortedOverlay> overlay;
-  if (distort_overlay) {
-    overlay.emplace(k, W, H);
-    spdlog::info("{}: the layer rendered over a {}x{} pinhole field, distorted onto the {}x{} frames",
-                 name, overlay->render_width(), overlay->render_height(), W, H);
-  }
-  // The camera the scene is rendered with: k, or the overlay's pinhole over its wider field.
-  const Intrinsics rk = overlay ? overlay->render_intrinsics() : k;
-  const int RW = overlay ? overlay->render_width() : W, RH = overlay ? overlay->render_height() : H;
+  const PhotoCompositor photo(k, W, H, ar.undistort, name);
 
   HeadlessContext context;
   spdlog::info("GL: {}", context.description());
-  Scene scene = ar_scene(job.scene, rk, RW, RH);
+  Scene scene = ar_scene(job.scene, photo.camera(), photo.width(), photo.height());
   Renderer renderer(prepare_scene_with_environment(scene));
-  if (overlay) renderer.set_background(overlay->black().data(), RW, RH);
+  photo.attach(renderer);
 
   VideoEncoder encoder(job.output, fps, W, H);
   spdlog::info("{}: {}x{} at {:.3g} fps, {} frames; encoding with {}", name, W, H, fps, total,
@@ -284,28 +312,19 @@ ArResult run_video(const ArJob& job) {
     }
     cv::Mat out_bgr;
     if (rec.state == "lost") {
-      if (overlay) out_bgr = bgr;
-      else cv::cvtColor(und.rgb(bgr), out_bgr, cv::COLOR_RGB2BGR);
+      out_bgr = photo.photo_alone(bgr);
     } else {
       rec.rvec = rvec;
       rec.tvec = tvec;
-      renderer.set_camera(ar_camera(scene.camera, rk, rvec, tvec));
-      cv::Mat rgb;
-      if (!overlay) {
-        rgb = und.rgb(bgr);
-        renderer.set_background(rgb.ptr<std::uint8_t>(), W, H);
-      }
+      renderer.set_camera(ar_camera(scene.camera, photo.camera(), rvec, tvec));
+      photo.set_photo(renderer, bgr);
       if (job.redraw_shadows) renderer.invalidate_shadows();
       const auto r0 = std::chrono::steady_clock::now();
-      Frame f = renderer.render();
-      if (overlay) out_bgr = overlay->composite(f, bgr);
+      const Frame f = renderer.render();
       result.render_ms +=
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - r0).count();
       ++result.drawn;
-      if (!overlay) {
-        cv::Mat comp(H, W, CV_8UC3, f.composite.data());
-        cv::cvtColor(comp, out_bgr, cv::COLOR_RGB2BGR);
-      }
+      out_bgr = photo.compose(f, bgr);
     }
     encoder.write(out_bgr);
     result.poses.push_back(rec.m);

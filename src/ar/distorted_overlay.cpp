@@ -107,8 +107,7 @@ cv::Mat DistortedOverlay::composite(const Frame& layer, const cv::Mat& bgr) cons
       cv::Vec3b& p = out.at<cv::Vec3b>(y, x);
       for (int c = 0; c < 3; ++c) {
         const float photo = lin[p[2 - c]];  // BGR: channel 2 - c is RGB's c
-        p[2 - c] = static_cast<std::uint8_t>(
-            std::lround(255.0f * linear_to_srgb(l[c] + l[3] * photo)));
+        p[2 - c] = linear_to_srgb8(l[c] + l[3] * photo);
       }
     }
   return out;

@@ -25,11 +25,6 @@
 namespace fss {
 namespace {
 
-// Linear light -> 8-bit sRGB, as the GL sRGB framebuffer stores it.
-std::uint8_t linear_to_srgb8(float c) {
-  return static_cast<std::uint8_t>(std::lround(linear_to_srgb(c) * 255.0f));
-}
-
 // SplitMix64 (Steele et al. 2014): a small counter-based generator, seeded per pixel so that
 // the image does not depend on how TBB schedules rows.
 struct Rng {
