@@ -1,6 +1,9 @@
 // fss: fuzzy soft shadows for augmented reality, command line.
 // Exit codes: 0 success, 2 bad input (one message naming the file, line and key), 1 failure,
 // 130/143/129 interrupted by SIGINT/SIGTERM/SIGHUP (nothing written).
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
 #include <cstdlib>
 #include <iostream>
 
@@ -19,7 +22,8 @@ std::string data_dir() {
 }
 }  // namespace fss::cli
 
-int main(int argc, char** argv) {
+namespace {
+int run(int argc, char** argv) {
   auto logger = spdlog::stderr_color_st("fss");
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("fss: %^%l%$: %v");
@@ -68,4 +72,17 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int code = run(argc, argv);
+#if defined(__SANITIZE_ADDRESS__)
+  // The sanitizer build's leak check, now rather than after the static destructors: at exit
+  // TBB's and Embree's worker threads wind down while LeakSanitizer's tracer stops the world,
+  // and the tracer then dies ("Tracer caught signal 11"; docs/reliability.md). Here they are
+  // parked and every object still owned by a static is reachable.
+  __lsan_do_leak_check();
+#endif
+  return code;
 }
