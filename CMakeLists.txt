@@ -133,23 +133,25 @@ set(FSS_LIBRARIES fss_core fss_outputs fss_ar fss_tools)
 
 if(FSS_BUILD_CLI)
   find_package(CLI11 REQUIRED)
-  file(GLOB FSS_CLI_SOURCES CONFIGURE_DEPENDS ${FSS_ROOT}/src/cli/*.cpp)
+  # fss live: a GLFW window with a Dear ImGui panel (Debian's libimgui-dev ships the GLFW and
+  # OpenGL 3 backends in its static library).
+  find_package(glfw3 REQUIRED)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  file(GLOB FSS_CLI_SOURCES CONFIGURE_DEPENDS ${FSS_ROOT}/src/cli/*.cpp ${FSS_ROOT}/src/live/*.cpp)
   add_executable(fss ${FSS_CLI_SOURCES})
   target_include_directories(fss PRIVATE ${FSS_ROOT}/src)
   target_compile_options(fss PRIVATE -Wall -Wextra)
   target_link_libraries(fss PRIVATE fss_tools fss_ar fss_outputs fss_core CLI11::CLI11
-                        spdlog::spdlog fmt::fmt)
+                        spdlog::spdlog fmt::fmt PkgConfig::IMGUI glfw PkgConfig::EPOXY
+                        opencv_core opencv_imgproc opencv_videoio opencv_calib3d ${CMAKE_DL_LIBS})
   target_compile_definitions(fss PRIVATE FSS_SOURCE_DIR="${FSS_ROOT}")
   if(FSS_BUILD_SHARED)
     set_target_properties(fss PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   endif()
 
   # An interactive example: the core inside an ordinary GLFW window's context.
-  find_package(glfw3 QUIET)
-  if(glfw3_FOUND)
-    add_executable(fss_viewer ${FSS_ROOT}/examples/viewer.cpp)
-    target_link_libraries(fss_viewer PRIVATE fss_core glfw)
-  endif()
+  add_executable(fss_viewer ${FSS_ROOT}/examples/viewer.cpp)
+  target_link_libraries(fss_viewer PRIVATE fss_core glfw)
 endif()
 
 if(FSS_INSTALL)

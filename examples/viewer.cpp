@@ -1,7 +1,8 @@
 // fss_viewer SCENE.toml: the renderer inside an ordinary GLFW/OpenGL app, as an AR or graphics
 // developer would embed it. Drag with the left mouse button to orbit, scroll to zoom, the
-// arrow keys move the first light (Page Up/Down: up and down), keys 1/2/3 switch
-// hard/sampled/fuzzy, Esc quits. The window's own context does all the drawing; fss only needs
+// arrow keys move the first light (Page Up/Down: up and down), keys 1-5 switch the technique
+// (Renderer::set_technique: the meshes stay uploaded), Esc quits. For tracked AR on a camera
+// or video, with a panel, see `fss live` (docs/live.md). The window's own context does all the drawing; fss only needs
 // it to be current. Orbiting keeps the shadow maps (Renderer::set_camera); moving the light
 // re-renders them (Renderer::set_lights): the title shows how many shadow passes ran.
 #include <epoxy/gl.h>
@@ -10,9 +11,12 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "fss/error.h"
 #include "fss/renderer.h"
+#include "fss/technique.h"
 
 namespace {
 struct Orbit {
@@ -32,6 +36,9 @@ Orbit g_orbit;
 // Light moves asked for by key presses since the last frame (world units), from the key
 // callback so that short presses are not missed between polls.
 glm::vec3 g_light_move{0.0f};
+// A technique asked for by a key press (index into fss::technique_names()), or -1.
+int g_technique = -1;
+bool g_quit = false;
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -88,6 +95,7 @@ int main(int argc, char** argv) {
 
   glfwSetKeyCallback(win, [](GLFWwindow*, int key, int, int action, int) {
     if (action != GLFW_PRESS && action != GLFW_REPEAT) return;
+    if (key >= GLFW_KEY_1 && key <= GLFW_KEY_9) g_technique = key - GLFW_KEY_1;
     constexpr float kStep = 0.05f;
     switch (key) {
       case GLFW_KEY_LEFT: g_light_move.x -= kStep; break;
@@ -96,6 +104,7 @@ int main(int argc, char** argv) {
       case GLFW_KEY_DOWN: g_light_move.z += kStep; break;
       case GLFW_KEY_PAGE_UP: g_light_move.y += kStep; break;
       case GLFW_KEY_PAGE_DOWN: g_light_move.y -= kStep; break;
+      case GLFW_KEY_ESCAPE: g_quit = true; break;
       default: break;
     }
   });
@@ -103,15 +112,13 @@ int main(int argc, char** argv) {
   int code = 0;
   try {
     auto renderer = std::make_unique<fss::Renderer>(scene);
-    const char* names[] = {"hard", "sampled", "fuzzy"};
-    while (!glfwWindowShouldClose(win)) {
+    const std::vector<std::string> names = fss::technique_names();
+    while (!glfwWindowShouldClose(win) && !g_quit) {
       glfwPollEvents();
-      if (glfwGetKey(win, GLFW_KEY_ESCAPE) == GLFW_PRESS) break;
-      for (int k = 0; k < 3; ++k)
-        if (glfwGetKey(win, GLFW_KEY_1 + k) == GLFW_PRESS && scene.render.technique != names[k]) {
-          scene.render.technique = names[k];
-          renderer = std::make_unique<fss::Renderer>(scene);
-        }
+      if (g_technique >= 0 && g_technique < static_cast<int>(names.size())) {
+        renderer->set_technique(names[g_technique], scene.render.technique_options);
+        g_technique = -1;
+      }
       if (g_light_move != glm::vec3(0.0f) && !scene.lights.empty()) {
         scene.lights[0].center += g_light_move;
         g_light_move = glm::vec3(0.0f);

@@ -80,4 +80,10 @@ montage "$IMG/depth-aloe-detail.png" 1 400 225 "$IMG/depth-aloe.png@105,355,400,
 montage "$IMG/depth-aloe-ball.png" 2 641 555 "$TMP/ball.png" "$TMP/ball-region.png"
 "$FSS" ar scenes/ar/bunny_left01.toml --image data/photos/left03.jpg -o "$IMG/ar-left03.png"
 "$FSS" ar scenes/ar/bunny_left01.toml --image data/photos/left12.jpg -o "$IMG/ar-left12.png"
+# fss live under Xvfb (docs/live.md): the synthetic board clip, the bunny placed by a scripted
+# click, the panel beside the picture.
+"$FSS" ar synth-video -o "$TMP/board.mp4" --intrinsics-out "$TMP/board.yml" --frames 30 --still 30 >/dev/null
+echo "10 click 330 290" > "$TMP/events.txt"
+xvfb-run -a -s "-screen 0 1280x1024x24" "$FSS" live scenes/ar/bunny_video.toml --video "$TMP/board.mp4" \
+  --intrinsics "$TMP/board.yml" --frames 24 --events "$TMP/events.txt" --screenshot "$IMG/live-xvfb.png" >/dev/null
 echo "re-rendered into $IMG/"

@@ -9,6 +9,8 @@ pkgs=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   # GL: loader, headless EGL, Mesa's llvmpipe for machines without a GPU, GLFW windows, GLM
   libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libgbm1 libglfw3-dev libglm-dev
+  # fss live: the panel (Dear ImGui with its GLFW and OpenGL backends); windows in tests (Xvfb)
+  libimgui-dev xvfb xauth
   # fuzzy inference, meshes, images, vision
   libfuzzylite-dev libassimp-dev libstb-dev libjpeg-dev libpng-dev libopencv-dev libopencv-contrib-dev
   # reference renderer, parallelism, simplification, fitting

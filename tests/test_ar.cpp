@@ -30,6 +30,7 @@
 #include "fss/image.h"
 #include "fss/renderer.h"
 #include "fss/scene.h"
+#include "test_util.h"
 
 namespace fs = std::filesystem;
 
@@ -512,18 +513,9 @@ TEST_F(ArCli, DistortedOverlayKeepsThePhotoAndLandsWhereTheLensPutsIt) {
   const cv::Mat photo = fss::read_photo_bgr(photos() / "left01.jpg");
   ASSERT_EQ(img.size(), photo.size());
 
-  std::ifstream in(pose);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string json = ss.str();
-  auto vec_after = [&](const std::string& key) {
-    const std::size_t at = json.find("\"" + key + "\": [");
-    EXPECT_NE(at, std::string::npos) << key;
-    cv::Vec3d v;
-    std::sscanf(json.c_str() + at + key.size() + 5, "%lf, %lf, %lf", &v[0], &v[1], &v[2]);
-    return v;
-  };
-  const cv::Vec3d rvec = vec_after("rendered_rvec"), tvec = vec_after("rendered_tvec");
+  const glm::dvec3 r3 = fss::test::json_vec3(pose, "rendered_rvec"), t3 = fss::test::json_vec3(pose, "rendered_tvec");
+  ASSERT_FALSE(std::isnan(r3.x) || std::isnan(t3.x)) << "no rendered pose in " << pose;
+  const cv::Vec3d rvec(r3.x, r3.y, r3.z), tvec(t3.x, t3.y, t3.z);
   cv::FileStorage fsr(yml.string(), cv::FileStorage::READ);
   cv::Mat K, D;
   fsr["camera_matrix"] >> K;

@@ -599,5 +599,39 @@ TEST(ShadowRegion, BoundsHoldTheShadowAndRefuseLightsBelowTheCasters) {
   EXPECT_FALSE(receiver_shadow_region(plane, {g}, b, -1.0f, 1.5f, r));
 }
 
+
+// A viewer's technique switch (Renderer::set_technique): the picture is the one a renderer made
+// with that technique gives, the meshes are not uploaded again, and a bad switch changes nothing.
+TEST(TechniqueSwitch, GivesTheSameFrameAsANewRendererWithoutUploadingTheMeshes) {
+  test::gl_context();
+  Scene s = test::sphere_over_plane(64, 0.5f, 0.25f, 0.8f, 4, "sampled");
+  s.render.shadow_cache = false;
+  Renderer r(s);
+  const Frame sampled = r.render();
+  const std::uint64_t uploads = r.stats().mesh_uploads;
+  EXPECT_EQ(uploads, 2u);  // the sphere and the receiver
+  for (const char* name : {"hard", "pcss", "fuzzy", "sampled"}) {
+    SCOPED_TRACE(name);
+    r.set_technique(name, s.render.technique_options);
+    const Frame switched = r.render();
+    Scene s2 = s;
+    s2.render.technique = name;
+    const Frame fresh = Renderer(s2).render();
+    EXPECT_EQ(switched.shadow, fresh.shadow);
+    EXPECT_EQ(switched.composite, fresh.composite);
+    EXPECT_EQ(r.stats().technique, name);
+  }
+  EXPECT_EQ(r.render().shadow, sampled.shadow);
+  EXPECT_EQ(r.stats().mesh_uploads, uploads);
+  EXPECT_EQ(r.stats().technique_builds, 5u);
+  // An unknown technique, or a fuzzy system that is not there: InputError, the old one stays.
+  EXPECT_THROW(r.set_technique("umbra", s.render.technique_options), InputError);
+  Parameters bad = s.render.technique_options;
+  bad.set("fis", std::string("/nonexistent/system.fll"));
+  EXPECT_THROW(r.set_technique("fuzzy", bad), InputError);
+  EXPECT_EQ(r.stats().technique, "sampled");
+  EXPECT_EQ(r.render().shadow, sampled.shadow);
+}
+
 }  // namespace
 }  // namespace fss

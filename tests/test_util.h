@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -17,6 +18,20 @@
 #include "fss/scene.h"
 
 namespace fss::test {
+
+// The first "KEY": [x, y, z] of a JSON file (fss's pose and truth files), or NaNs when it is
+// not there.
+inline glm::dvec3 json_vec3(const std::filesystem::path& file, const std::string& key) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string json = ss.str();
+  glm::dvec3 v(std::nan(""));
+  const std::size_t at = json.find("\"" + key + "\": [");
+  if (at != std::string::npos)
+    std::sscanf(json.c_str() + at + key.size() + 5, "%lf, %lf, %lf", &v.x, &v.y, &v.z);
+  return v;
+}
 
 class TempDir {
  public:

@@ -62,6 +62,11 @@ struct RenderStats {
   // Times the shadow maps were rendered since construction: once, then again only after a
   // light or caster changed or invalidate_shadows(); camera-only frames reuse them.
   std::uint64_t shadow_passes = 0;
+  // What was made since construction: the scene's meshes uploaded to the GPU (objects and
+  // receiver: only at construction) and techniques built (once, then again after
+  // set_technique or a part count that set_lights changed).
+  std::uint64_t mesh_uploads = 0;
+  std::uint64_t technique_builds = 0;
   std::size_t shadow_map_bytes = 0;   // the depth texture array
   // The shadow cache (render.shadow_cache): the receiver texture's texels (0 x 0 when there is
   // none: off, no plane receiver, no bounded shadow region) and how often the cache was filled
@@ -116,6 +121,11 @@ class Renderer {
   // maps are re-rendered on the next frame. A different part count rebuilds the technique.
   // Throws InputError for lights that give no parts; the old lights stay then.
   void set_lights(const std::vector<Light>& lights);
+  // Another technique with its [render] options (fis, pcf_radius, ...; scene.render's keys),
+  // as a viewer's switch: the uploaded meshes, textures and casters' levels of detail stay,
+  // the technique's parts, maps and programs are remade and the maps re-rendered on the next
+  // frame. Throws InputError for an unknown technique or bad options; the old one stays then.
+  void set_technique(const std::string& technique, const Parameters& options);
   // Moves scene.objects[object] (every mesh its file gives) by `motion`, a world-space
   // transform applied after the placement the scene file gives it (identity: back where the
   // file puts it). The camera and the shadow pass draw the same uploaded meshes moved on the

@@ -21,7 +21,7 @@
 #include <opencv2/videoio.hpp>
 #include <spdlog/spdlog.h>
 
-#include "ar/distorted_overlay.h"
+#include "ar/photo_compositor.h"
 #include "ar/photo.h"
 #include "ar/video_io.h"
 #include "fss/ar/environment.h"
@@ -48,43 +48,6 @@ std::string target_name(const ArTarget& t) {
   return "target";
 }
 
-Intrinsics intrinsics_for(const ArOptions& ar, int w, int h) {
-  if (ar.intrinsics.empty()) {
-    spdlog::info("no calibration file: default intrinsics f = {} px, centre of the image",
-                 std::max(w, h));
-    return default_intrinsics(w, h);
-  }
-  return fit_intrinsics(load_intrinsics(ar.intrinsics), w, h);
-}
-
-bool has_distortion(const Intrinsics& k) {
-  for (double d : k.distortion)
-    if (d != 0.0) return true;
-  return false;
-}
-
-// Undistortion as a remap table, built once per image size.
-class Undistorter {
- public:
-  Undistorter(const Intrinsics& k, int w, int h, bool enabled) {
-    if (!enabled || !has_distortion(k)) return;
-    cv::Mat K = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
-    cv::initUndistortRectifyMap(K, cv::Mat(k.distortion, true), cv::Mat(), K, cv::Size(w, h),
-                                CV_16SC2, map1_, map2_);
-  }
-  // BGR in, RGB out (what Renderer::set_background takes).
-  cv::Mat rgb(const cv::Mat& bgr) const {
-    cv::Mat u = bgr;
-    if (!map1_.empty()) cv::remap(bgr, u, map1_, map2_, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
-    cv::Mat rgb;
-    cv::cvtColor(u, rgb, cv::COLOR_BGR2RGB);
-    return rgb;
-  }
-
- private:
-  cv::Mat map1_, map2_;
-};
-
 // A BGR8 picture written as fss writes a composite (PNG or EXR by the name, atomically).
 void write_bgr(const cv::Mat& bgr, const std::filesystem::path& path) {
   Frame f;
@@ -95,57 +58,6 @@ void write_bgr(const cv::Mat& bgr, const std::filesystem::path& path) {
   f.composite.assign(rgb.data, rgb.data + rgb.total() * 3);
   write_composite(f, path);
 }
-
-// Where a photo and the render meet (see the top of this file): by default the layer is
-// distorted onto the photo as it is; with `undistort = true` the render goes over the photo
-// undistorted with K (a lens without distortion takes that path either way: it is exact).
-class PhotoCompositor {
- public:
-  PhotoCompositor(const Intrinsics& k, int w, int h, bool undistort, const std::string& name)
-      : k_(k), w_(w), h_(h), undistorter_(k, w, h, undistort) {
-    if (undistort || !has_distortion(k)) return;
-    overlay_.emplace(k, w, h);
-    spdlog::info("{}: the layer rendered over a {}x{} pinhole field, distorted onto the {}x{} photo",
-                 name, overlay_->render_width(), overlay_->render_height(), w, h);
-  }
-  // The camera and image size the scene is rendered with.
-  const Intrinsics& camera() const { return overlay_ ? overlay_->render_intrinsics() : k_; }
-  int width() const { return overlay_ ? overlay_->render_width() : w_; }
-  int height() const { return overlay_ ? overlay_->render_height() : h_; }
-  // Once, for a renderer made for camera(), width() and height(): the layer's black photo.
-  void attach(Renderer& renderer) const {
-    if (overlay_)
-      renderer.set_background(overlay_->black().data(), overlay_->render_width(),
-                              overlay_->render_height());
-  }
-  // Before each render of the photo `bgr`: the undistorted photo as its background.
-  void set_photo(Renderer& renderer, const cv::Mat& bgr) const {
-    if (overlay_) return;
-    const cv::Mat rgb = undistorter_.rgb(bgr);
-    renderer.set_background(rgb.ptr<std::uint8_t>(), rgb.cols, rgb.rows);
-  }
-  // The output picture, BGR8 at the photo's size: the render over `bgr`.
-  cv::Mat compose(const Frame& frame, const cv::Mat& bgr) const {
-    if (overlay_) return overlay_->composite(frame, bgr);
-    cv::Mat out;
-    cv::cvtColor(cv::Mat(h_, w_, CV_8UC3, const_cast<std::uint8_t*>(frame.composite.data())), out,
-                 cv::COLOR_RGB2BGR);
-    return out;
-  }
-  // The output picture when nothing is rendered (no pose).
-  cv::Mat photo_alone(const cv::Mat& bgr) const {
-    if (overlay_) return bgr;
-    cv::Mat out;
-    cv::cvtColor(undistorter_.rgb(bgr), out, cv::COLOR_RGB2BGR);
-    return out;
-  }
-
- private:
-  Intrinsics k_;
-  int w_, h_;
-  Undistorter undistorter_;
-  std::optional<DistortedOverlay> overlay_;
-};
 
 std::string vec_json(const glm::dvec3& v) {
   return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v.x, v.y, v.z);
@@ -202,7 +114,7 @@ ArResult run_image(const ArJob& job) {
   const std::string name = ar.image.string();
   cv::Mat bgr = read_photo_bgr(ar.image);
   check_ar_frame_size(name, bgr.cols, bgr.rows);
-  const Intrinsics k = intrinsics_for(ar, bgr.cols, bgr.rows);
+  const Intrinsics k = ar_intrinsics(ar, bgr.cols, bgr.rows);
   Tracker tracker(ar.target, k);
   PoseMeasurement m = tracker.track(bgr.ptr<std::uint8_t>(), bgr.cols, bgr.rows, 3);
   if (!m.found)
@@ -250,8 +162,8 @@ ArResult run_video(const ArJob& job) {
     throw InputError(fmt::format("{}: {:.0f} frames; at most {} frames are read (docs/reliability.md)",
                                  name, count, kMaxVideoFrames));
   const int total = count > 0 ? static_cast<int>(count) : 0;
-  const Intrinsics k = intrinsics_for(ar, W, H);
-  Tracker tracker(ar.target, k);
+  const Intrinsics k = ar_intrinsics(ar, W, H);
+  VideoPoseTracker poses(ar, k);  // an unusable target is refused before any output
   const PhotoCompositor photo(k, W, H, ar.undistort, name);
 
   HeadlessContext context;
@@ -263,13 +175,9 @@ ArResult run_video(const ArJob& job) {
   VideoEncoder encoder(job.output, fps, W, H);
   spdlog::info("{}: {}x{} at {:.3g} fps, {} frames; encoding with {}", name, W, H, fps, total,
                encoder.codec());
-  PoseFilter filter(ar.smoothing);
   std::vector<FrameRecord> records;
   ArResult result;
   result.codec = encoder.codec();
-  bool have_pose = false;
-  int lost_run = 0;
-  glm::dvec3 rvec{0.0}, tvec{0.0};
   const auto t0 = std::chrono::steady_clock::now();
   for (int i = 0;; ++i) {
     if (i > 0 && !cap.read(bgr)) break;
@@ -280,43 +188,15 @@ ArResult run_video(const ArJob& job) {
     if (bgr.cols != W || bgr.rows != H)
       throw InputError(fmt::format("{}: frame {} is {}x{}, the first was {}x{}", name, i, bgr.cols,
                                    bgr.rows, W, H));
-    FrameRecord rec;
-    rec.m = tracker.track(bgr.ptr<std::uint8_t>(), W, H, 3);
-    if (rec.m.found) {
-      if (lost_run > 0 && i > 0) spdlog::info("frame {}: target found again", i);
-      rvec = rec.m.rvec;
-      tvec = rec.m.tvec;
-      filter.filter(i / fps, rvec, tvec);
-      have_pose = true;
-      lost_run = 0;
-      rec.state = "tracked";
-      ++result.tracked;
-    } else {
-      ++lost_run;
-      if (have_pose && lost_run <= ar.lost_frames) {
-        if (lost_run == 1)
-          spdlog::warn("frame {}: target lost, keeping the last pose for up to {} frames", i,
-                       ar.lost_frames);
-        rec.state = "held";
-        ++result.held;
-      } else {
-        if (have_pose)
-          spdlog::warn("frame {}: target lost for more than {} frames, showing the photo alone",
-                       i, ar.lost_frames);
-        else if (i == 0 || lost_run == 1)
-          spdlog::warn("frame {}: no {} found, showing the photo alone", i, target_name(ar.target));
-        have_pose = false;
-        filter.reset();
-        rec.state = "lost";
-      }
-    }
+    const FramePose pose = poses.next(bgr.ptr<std::uint8_t>(), W, H, 3, i / fps, i);
+    FrameRecord rec{pose.measured, pose.state_name(), pose.rvec, pose.tvec};
+    if (pose.state == FramePose::State::Tracked) ++result.tracked;
+    if (pose.state == FramePose::State::Held) ++result.held;
     cv::Mat out_bgr;
     if (rec.state == "lost") {
       out_bgr = photo.photo_alone(bgr);
     } else {
-      rec.rvec = rvec;
-      rec.tvec = tvec;
-      renderer.set_camera(ar_camera(scene.camera, photo.camera(), rvec, tvec));
+      renderer.set_camera(ar_camera(scene.camera, photo.camera(), pose.rvec, pose.tvec));
       photo.set_photo(renderer, bgr);
       if (job.redraw_shadows) renderer.invalidate_shadows();
       const auto r0 = std::chrono::steady_clock::now();

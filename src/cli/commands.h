@@ -19,6 +19,7 @@ void add_bench_command(CLI::App& app);      // fss bench
 void add_fis_fit_command(CLI::App& fis);    // fss fis fit
 void add_ar_command(CLI::App& app);         // fss ar
 void add_light_commands(CLI::App& app);     // fss light estimate
+void add_live_command(CLI::App& app);       // fss live (src/live/)
 
 // For floating-point options: CLI11 reads "nan" and "inf" as numbers, which no option means.
 inline const CLI::Validator kFinite(

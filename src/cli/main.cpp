@@ -48,6 +48,7 @@ int run(int argc, char** argv) {
   fss::cli::add_bench_command(app);
   fss::cli::add_ar_command(app);
   fss::cli::add_light_commands(app);
+  fss::cli::add_live_command(app);
   // Interrupts remove this command's temporaries and exit 128 + signal (fss/io.h); the
   // batch lands every output of the command together at the end, or none of them.
   fss::install_interrupt_cleanup();

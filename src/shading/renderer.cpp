@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <utility>
 
 #include <fmt/format.h>
 #include <glm/gtc/matrix_transform.hpp>
@@ -676,6 +677,7 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.scene = std::move(prepared.scene);
   s.technique = make_technique(s.scene.render.technique, s.scene.render.technique_options);
+  ++s.stats.technique_builds;
   // Limits of this GL that the scene file cannot know: bad input, not a GL failure.
   GLint max_size = 0, max_samples = 0, fb_w = 0, fb_h = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
@@ -699,6 +701,7 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
   std::map<const Image*, GLuint> uploaded;  // a file's texture is shared by its parts and copies
   for (auto& item : geo.items) {
     s.objects.push_back(gl::upload_mesh(item.mesh));
+    ++s.stats.mesh_uploads;
     const Closure closure = mesh_closure(item.mesh);
     s.cull.push_back(closure == Closure::Outward ? GL_BACK : closure == Closure::Inward ? GL_FRONT : 0);
     s.albedo.push_back(item.color);
@@ -717,6 +720,7 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
   // A depth receiver's mesh is drawn instead of the plane; either way it never casts shadows.
   const Mesh& receiver = prepared.receiver;
   s.receiver = gl::upload_mesh(receiver);
+  ++s.stats.mesh_uploads;
 
   s.build_shadowing();
   GLuint vao;
@@ -811,6 +815,7 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
       // A new part count: the technique (a fuzzy system is chosen by it) and its programs too.
       StateGuard guard;
       s.technique = make_technique(s.scene.render.technique, s.scene.render.technique_options);
+      ++s.stats.technique_builds;
       s.build_shadowing();
     }
   } catch (...) {
@@ -818,6 +823,32 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
     throw;
   }
   s.update_map_stats();
+  s.shadows_dirty = true;
+}
+
+void Renderer::set_technique(const std::string& technique, const Parameters& options) {
+  Impl& s = *impl_;
+  StateGuard guard;
+  std::unique_ptr<Technique> made = make_technique(technique, options);  // bad input: nothing changed
+  RenderOptions old = s.scene.render;
+  s.scene.render.technique = technique;
+  s.scene.render.technique_options = options;
+  std::unique_ptr<Technique> previous = std::exchange(s.technique, std::move(made));
+  try {
+    if (s.technique->parts(s.scene).empty())
+      throw InputError(fmt::format("set_technique: {} gives no light parts for these lights", technique));
+    s.build_shadowing();
+  } catch (...) {
+    // A system that fails to load or compile: back to the old technique, rebuilt as it was.
+    s.scene.render = std::move(old);
+    s.technique = std::move(previous);
+    s.build_shadowing();
+    s.update_map_stats();
+    throw;
+  }
+  ++s.stats.technique_builds;
+  s.update_map_stats();
+  s.stats.technique = s.technique->name();
   s.shadows_dirty = true;
 }
 

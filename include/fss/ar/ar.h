@@ -102,6 +102,40 @@ class PoseFilter {
   double x_[7] = {0}, dx_[7] = {0};  // tx ty tz qw qx qy qz
 };
 
+// The pose a video frame is drawn with, frame after frame (what `fss ar` on a video and
+// `fss live` share): the target tracked, its pose One-Euro smoothed; once it is lost, the last
+// pose kept for up to ar.lost_frames frames, then none (the photo alone) until it is found
+// again, when the filter restarts.
+struct FramePose {
+  enum class State { Tracked, Held, Lost };
+  PoseMeasurement measured;           // this frame's detection
+  State state = State::Lost;
+  glm::dvec3 rvec{0.0}, tvec{0.0};    // the pose to draw with (smoothed or kept); not Lost
+  const char* state_name() const;     // "tracked", "held", "lost"
+};
+class VideoPoseTracker {
+ public:
+  // Throws InputError for an unusable target (Tracker).
+  VideoPoseTracker(const ArOptions& ar, const Intrinsics& intrinsics);
+  ~VideoPoseTracker();
+  // One frame (BGR8 or grey, rows top first, tightly packed) at `t` seconds; `frame` is its
+  // index, for messages.
+  FramePose next(const std::uint8_t* pixels, int width, int height, int channels, double t,
+                 long frame);
+  // Smoothing off: a tracked frame is drawn with its raw measurement (a live window's toggle;
+  // the jitter measurement compares both).
+  void set_smoothing(bool on);
+  bool smoothing() const { return smoothing_; }
+
+ private:
+  ArOptions ar_;
+  std::unique_ptr<Tracker> tracker_;
+  PoseFilter filter_;
+  bool smoothing_ = true, have_pose_ = false;
+  int lost_run_ = 0;
+  glm::dvec3 rvec_{0.0}, tvec_{0.0};
+};
+
 // The scene's AR camera: intrinsics and the pose composed with the fixed board -> scene frame.
 Camera ar_camera(const Camera& base, const Intrinsics& k, const glm::dvec3& rvec,
                  const glm::dvec3& tvec);
