@@ -433,5 +433,35 @@ TEST(Render, MultisamplingAntialiasesEdgesOnly) {
   EXPECT_GT(edge_changed, 20);  // the outline is about 2 pi r / px = 59 pixels long
 }
 
+// receiver.fade: inside the band along the rectangle's edge the shadow is the unfaded one
+// times smoothstep(0, fade, distance to the edge), exactly 0 at the edge; farther in, unchanged.
+TEST(ReceiverFade, ShadowFadesToZeroAtTheEdgeAndIsUntouchedInside) {
+  test::gl_context();
+  const int n = 96;
+  Scene s = sphere_over_plane(n, 0.9f, 0.25f, 0.8f, 4, "sampled");
+  s.render.shadow_cache = false;
+  s.receiver.size = {1.2f, 1.2f};  // the penumbra (out to about 0.78) runs past the edge at +-0.6
+  const Frame hard_edge = Renderer(s).render();
+  s.receiver.fade = 0.2f;
+  const Frame faded = Renderer(s).render();
+  int inside = 0, band = 0;
+  double max_err = 0.0;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * n + x;
+      const glm::vec3 p = plane_point(x, y, n);
+      const float d = 0.6f - std::max(std::abs(p.x), std::abs(p.z));
+      if (d <= 0.0f || hard_edge.mask[i] == 0 || glm::length(glm::vec2(p.x, p.z)) < 0.3f) continue;
+      const float t = std::clamp(d / 0.2f, 0.0f, 1.0f);
+      const double want = hard_edge.shadow[i] * t * t * (3.0f - 2.0f * t);
+      max_err = std::max(max_err, std::abs(faded.shadow[i] - want));
+      (d >= 0.2f ? inside : band) += hard_edge.shadow[i] > 0.05f;
+      if (d >= 0.2f) EXPECT_EQ(faded.shadow[i], hard_edge.shadow[i]) << x << "," << y;
+    }
+  EXPECT_GT(inside, 100);
+  EXPECT_GT(band, 300);
+  EXPECT_LT(max_err, 1e-4);
+}
+
 }  // namespace
 }  // namespace fss

@@ -111,6 +111,10 @@ struct Receiver {
   glm::vec3 point{0.0f};                 // a point on the plane, world units
   glm::vec3 normal{0.0f, 1.0f, 0.0f};    // unit normal, the side that faces the lights
   glm::vec2 size{4.0f, 4.0f};            // extent of the rectangle around `point`, world units
+  // World units inside the rectangle's edge over which its shadow fades out (smoothstep to 0
+  // at the edge), so that a shadow reaching past the receiver ends softly instead of in a
+  // straight line; 0 = no fade. Plane receivers only.
+  float fade = 0.0f;
   bool enabled = true;
   // A receiver meshed from a depth or disparity image instead of the plane (docs/depth.md,
   // fss/depth_receiver.h). The image is seen by the scene's AR camera.
@@ -210,6 +214,9 @@ struct ArOptions {
   PoseSmoothing smoothing;
   int lost_frames = 15;            // video: frames the last pose is kept once the target is lost
   float margin = 0.025f;           // receiver extent beyond the target's outer points, metres
+  // Metres inside the receiver's edge over which the shadow fades out (Receiver::fade): a
+  // shadow running off the receiver ends softly on the table, not in a straight line.
+  float fade = 0.03f;
   // true: undistort the photo with the calibration's coefficients and render over it; false
   // (default): keep the photo and distort the virtual layer onto it (docs/ar.md).
   bool undistort = false;

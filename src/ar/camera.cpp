@@ -277,6 +277,7 @@ Scene ar_scene(const Scene& scene, const Intrinsics& k, int width, int height) {
   s.receiver.normal = glm::vec3(0.0f, 1.0f, 0.0f);
   // The receiver's rectangle spans size.x along scene x and size.y along scene z.
   s.receiver.size = glm::vec2(hi - lo);
+  s.receiver.fade = std::min(scene.ar.fade, 0.5f * std::min(s.receiver.size.x, s.receiver.size.y));
   return s;
 }
 

@@ -514,13 +514,14 @@ class SceneReader {
 
   Receiver read_receiver(const toml::table& t) const {
     auto r = reader(t, "receiver", "[receiver]",
-                    {"point", "normal", "size", "enabled", "depth", "depth_kind", "depth_scale",
+                    {"point", "normal", "size", "fade", "enabled", "depth", "depth_kind", "depth_scale",
                      "focal_length", "baseline", "disparity_offset", "intrinsics", "stride",
                      "max_depth_jump", "fill_holes"});
     Receiver rc;
     r.vec<3>("point", rc.point);
     r.direction("normal", rc.normal);
     r.vec<2>("size", rc.size, kPositive);
+    r.number("fade", rc.fade, kNonNegative);
     r.boolean("enabled", rc.enabled);
     // A receiver from a depth or disparity image (docs/depth.md).
     r.file("depth", rc.depth);
@@ -563,7 +564,7 @@ class SceneReader {
   ArOptions read_ar(const toml::table& t) const {
     auto r = reader(t, "ar", "[ar]",
                     {"image", "video", "intrinsics", "target", "smoothing", "lost_frames",
-                     "margin", "undistort"});
+                     "margin", "fade", "undistort"});
     ArOptions a;
     r.file("image", a.image);
     r.file("video", a.video);
@@ -574,6 +575,7 @@ class SceneReader {
     if (r.integer("lost_frames", lost, 0, 1000000, "a non-negative integer"))
       a.lost_frames = static_cast<int>(lost);
     r.number("margin", a.margin, kNonNegative);
+    r.number("fade", a.fade, kNonNegative);
     r.boolean("undistort", a.undistort);
     for (const char* sub : {"target", "smoothing"}) {
       const toml::node* n = t.get(sub);

@@ -15,6 +15,11 @@ uniform vec4 u_region;  // lo.x, lo.y, hi.x, hi.y in the plane's axes
 uniform bool u_cached;
 uniform sampler2D u_cache;
 uniform vec4 u_cache_rect;
+// The receiver's rectangle (centre, unit axes, half extents) and the band inside its edge
+// over which the shadow fades out (receiver.fade; 0 = none).
+uniform vec3 u_rect_center, u_rect_u, u_rect_v;
+uniform vec2 u_rect_half;
+uniform float u_fade;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_aov;  // shadow, visibility, distance, mask
 void main() {
@@ -30,6 +35,11 @@ void main() {
     distance = c.z;
   } else if (!lit) {
     fss_technique(v_world, N, shadow, visibility, distance);
+  }
+  if (u_fade > 0.0) {
+    vec3 r = v_world - u_rect_center;
+    vec2 inside = u_rect_half - abs(vec2(dot(r, u_rect_u), dot(r, u_rect_v)));
+    shadow *= smoothstep(0.0, u_fade, min(inside.x, inside.y));
   }
   // Alpha is the background's transmittance (Frame::transmittance): multiplied the same way.
   float attenuation = 1.0 - (1.0 - u_ambient) * shadow;

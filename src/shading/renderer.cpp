@@ -624,6 +624,18 @@ struct Renderer::Impl {
       const GLuint rp = receiver_program.get();
       set_model(rp, motion.size());  // the receiver never moves: identity
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_region_cull"), region_cull);
+      {
+        const glm::vec3 n = glm::normalize(scene.receiver.normal);
+        glm::vec3 u, v;
+        light_axes(n, u, v);  // the axes receiver_mesh spans the rectangle with
+        const bool fade = scene.receiver.fade > 0.0f && scene.receiver.depth.empty();
+        glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_rect_center"), 1, glm::value_ptr(scene.receiver.point));
+        glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_rect_u"), 1, glm::value_ptr(u));
+        glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_rect_v"), 1, glm::value_ptr(v));
+        glProgramUniform2f(rp, glGetUniformLocation(rp, "u_rect_half"), 0.5f * scene.receiver.size.x,
+                           0.5f * scene.receiver.size.y);
+        glProgramUniform1f(rp, glGetUniformLocation(rp, "u_fade"), fade ? scene.receiver.fade : 0.0f);
+      }
       glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_origin"), 1, glm::value_ptr(region.origin));
       glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_u"), 1, glm::value_ptr(region.u));
       glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_v"), 1, glm::value_ptr(region.v));
