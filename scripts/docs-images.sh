@@ -80,6 +80,7 @@ montage "$IMG/depth-aloe-detail.png" 1 400 225 "$IMG/depth-aloe.png@105,355,400,
 montage "$IMG/depth-aloe-ball.png" 2 641 555 "$TMP/ball.png" "$TMP/ball-region.png"
 "$FSS" ar scenes/ar/bunny_left01.toml --image data/photos/left03.jpg -o "$IMG/ar-left03.png"
 "$FSS" ar scenes/ar/bunny_left01.toml --image data/photos/left12.jpg -o "$IMG/ar-left12.png"
+"$FSS" ar scenes/ar/bunny_left01.toml -o "$IMG/ar-env-city.png" --env data/hdri/city.exr
 # fss live under Xvfb (docs/live.md): the synthetic board clip, the bunny placed by a scripted
 # click, the panel beside the picture.
 "$FSS" ar synth-video -o "$TMP/board.mp4" --intrinsics-out "$TMP/board.yml" --frames 30 --still 30 >/dev/null

@@ -1,5 +1,6 @@
 // fss demo: the Stanford bunny (CGAL's bunny00.off) standing on a real table photograph
 // (OpenCV's stuff.jpg), lit by a wide rectangular light, with fuzzy soft shadows.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -36,18 +37,27 @@ Scene demo_scene(const std::filesystem::path& data) {
     s.background.color = {0.55f, 0.5f, 0.45f};
   }
   s.receiver.size = {2.0f, 2.0f};
+  // The light agrees with the photo's own shadows (docs/ar.md, "The demo's light"): they fall
+  // to the lower right, along about (0.6, 0.78) in x, z, and are short: the jar lid's (about
+  // 12 mm tall) reaches about 9 mm past it (a sun about 53 degrees up), the ball's about 14 mm
+  // past its 54 mm radius (about 77 degrees, R cot(e / 2) = R + 14 mm). The light sits 0.6 m
+  // from the bunny, 65 degrees up, against that direction, and is as wide as the soft edges of
+  // those shadows suggest (0.15 m: about 14 degrees).
+  const glm::vec3 foot(0.08f, 0.0f, 0.06f);
+  const float elevation = glm::radians(65.0f), reach = 0.6f;
+  const glm::vec3 away = glm::normalize(glm::vec3(-0.6f, 0.0f, -0.78f));
   Light light;
   light.type = Light::Type::Rect;
-  light.center = {-0.42f, 0.42f, -0.3f};
-  light.normal = glm::normalize(glm::vec3(0.0f) - light.center);
-  light.size = {0.12f, 0.12f};
+  light.center = foot + reach * (std::cos(elevation) * away + glm::vec3(0.0f, std::sin(elevation), 0.0f));
+  light.normal = glm::normalize(foot - light.center);
+  light.size = {0.15f, 0.15f};
   light.parts = 32;
   s.lights.push_back(light);
   const auto bunny = data / "meshes" / "bunny00.off";
   if (std::filesystem::exists(bunny)) {
     Object o;
     o.mesh = bunny;
-    o.position = {0.08f, 0.0f, 0.06f};
+    o.position = foot;
     o.rotation_deg = {0.0f, 120.0f, 0.0f};
     o.fit_height = 0.11f;
     o.color = {0.85f, 0.78f, 0.7f};
