@@ -641,3 +641,60 @@ TEST(ArCharuco, BoardPoseFromARenderedImage) {
   const cv::Matx33d A(ppm, 0, o, 0, ppm, o, 0, 0, 1);
   expect_tracked_pose(t, tex, A, {-0.2, 0.25, 0.1}, {-0.08, -0.06, 0.5}, (t.cols - 1) * (t.rows - 1));
 }
+
+namespace {
+// fss eval --video: jitter and flicker on the synthetic clip's still stretch.
+TEST(TemporalEval, ReportsJitterAndFlickerOnTheStillStretch) {
+  fss::test::TempDir dir("fss_temporal");
+  const fs::path clip = dir.path() / "c.mp4", calib = dir.path() / "c.yml", truth = dir.path() / "t.json";
+  fss::SyntheticVideo opt;
+  opt.frames = 9;
+  opt.still_frames = 6;
+  opt.noise = 3.0;
+  fss::write_synthetic_board_video(clip, calib, truth, opt);
+  const fs::path scene = dir.path() / "s.toml";
+  std::ofstream(scene) << "[ar]\n[ar.target]\ntype = \"chessboard\"\ncols = 9\nrows = 6\nsquare = 0.025\n"
+                          "[render]\nshadow_map_size = 256\n[[object]]\nshape = \"sphere\"\nradius = 0.02\n"
+                          "position = [0.1, 0.02, 0.0625]\n"
+                       << kLight;
+  const fs::path out = dir.path() / "out";
+  CliRun run = run_cli("eval " + q(scene) + " --video " + q(clip) + " --truth " + q(truth) +
+                       " --intrinsics " + q(calib) + " --techniques hard,sampled:4 -o " + q(out));
+  ASSERT_EQ(run.code, 0) << run.err;
+  std::ifstream in(out / "temporal.csv");
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header, "technique,flicker_true,flicker_raw,flicker_smoothed,pixels,jitter_raw_px,jitter_smoothed_px");
+  std::vector<std::string> names;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    ASSERT_EQ(f.size(), 7u) << line;
+    names.push_back(f[0]);
+    // Drawn with one true pose the picture does not change: no flicker at all.
+    EXPECT_EQ(std::stod(f[1]), 0.0) << line;
+    EXPECT_GE(std::stod(f[2]), 0.0);
+    EXPECT_LT(std::stod(f[2]), 0.01);
+    EXPECT_GT(std::stoul(f[4]), 10000u);  // receiver pixels compared per frame pair
+    // The corner stays put to well under a pixel on a still camera (noise 3 levels).
+    EXPECT_LT(std::stod(f[5]), 0.1);
+    EXPECT_LT(std::stod(f[6]), 0.1);
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"hard", "sampled:4"}));
+  std::ifstream md(out / "temporal.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  EXPECT_NE(text.str().find("still stretch frames 0..6 (7 frames)"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("Least flicker with the smoothed pose"), std::string::npos);
+  // Not an AR scene, and a truth file for another clip: exit 2, one message.
+  std::ofstream(dir.path() / "plain.toml") << "[[object]]\nshape = \"sphere\"\n" << kLight;
+  run = run_cli("eval " + q(dir.path() / "plain.toml") + " --video " + q(clip) + " --truth " + q(truth) + " -o " + q(out));
+  EXPECT_EQ(run.code, 2);
+  EXPECT_NE(run.err.find("--video needs an AR scene"), std::string::npos) << run.err;
+  std::ofstream(dir.path() / "short.json") << "{\"frames\": [\n{\"frame\": 0, \"rvec\": [0, 0, 0], \"tvec\": [0, 0, 1]}\n]}\n";
+  run = run_cli("eval " + q(scene) + " --video " + q(clip) + " --truth " + q(dir.path() / "short.json") + " -o " + q(out));
+  EXPECT_EQ(run.code, 2);
+  EXPECT_NE(run.err.find("more frames than the 1 of"), std::string::npos) << run.err;
+}
+}  // namespace

@@ -104,6 +104,15 @@ std::string write_synthetic_board_video(const std::filesystem::path& video,
       cv::circle(big, cv::Point(kW, kH), kH / 2, cv::Scalar(60, 90, 140), cv::FILLED);
     cv::Mat frame;
     cv::resize(big, frame, cv::Size(kW, kH), 0, 0, cv::INTER_AREA);
+    if (o.noise > 0.0) {
+      cv::Mat n(frame.size(), CV_32FC3);
+      cv::RNG rng(0x5eed0000u + static_cast<unsigned>(i));
+      rng.fill(n, cv::RNG::NORMAL, 0.0, o.noise);
+      cv::Mat f;
+      frame.convertTo(f, CV_32FC3);
+      f += n;
+      f.convertTo(frame, CV_8UC3);  // rounded and saturated
+    }
     enc.write(frame);
     truth += fmt::format("    {{\"frame\": {}, \"visible\": {}, \"rvec\": [{:.9g}, {:.9g}, {:.9g}], "
                          "\"tvec\": [{:.9g}, {:.9g}, {:.9g}]}}{}\n",

@@ -150,6 +150,9 @@ void add_ar_command(CLI::App& app) {
       ->capture_default_str();
   synth->add_option("--hide-from", std::get<3>(*s).hide_from, "first frame with the board covered");
   synth->add_option("--hide-to", std::get<3>(*s).hide_to, "frame after the last covered one");
+  synth->add_option("--noise", std::get<3>(*s).noise,
+                    "sensor noise, standard deviation in 8-bit levels, new in every frame")
+      ->check(kFinite)->check(CLI::Range(0.0, 64.0))->capture_default_str();
   synth->callback([s] {
     auto& [out, calib, truth, opt] = *s;
     // Bounded before anything is written: an infinite rate made the writer spin.

@@ -16,6 +16,9 @@ struct SyntheticVideo {
   double fps = 30.0;
   int still_frames = 10;  // the first frames hold the camera still
   int hide_from = -1, hide_to = -1;
+  // Sensor noise: Gaussian, this standard deviation in 8-bit levels, drawn afresh for every
+  // frame (a fixed seed per frame index), so that still frames differ as a camera's do; 0 = none.
+  double noise = 0.0;
 };
 std::string write_synthetic_board_video(const std::filesystem::path& video,
                                         const std::filesystem::path& intrinsics_out,

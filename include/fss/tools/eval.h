@@ -109,5 +109,36 @@ struct EvalRow {
 // Needs a current GL context (fss::HeadlessContext).
 std::vector<EvalRow> run_eval(const EvalOptions& options);
 
+// Temporal stability on a video with known poses (`fss eval SCENE --video CLIP`,
+// docs/ar.md "Temporal stability"): on the clip's longest still stretch (frames whose true
+// pose equals the one before), the pose jitter of a projected board corner, raw and smoothed,
+// and per technique the shadow flicker: the mean absolute frame-to-frame change of the shadow
+// AOV over receiver pixels (there the truth does not change while the camera stands still).
+struct TemporalOptions {
+  Scene scene;                         // an AR scene (with [ar]); its technique is replaced
+  std::filesystem::path video, truth;  // the clip and its true poses (fss ar synth-video)
+  std::filesystem::path out;           // folder: temporal.md, temporal.csv
+  std::vector<std::string> techniques = {"hard", "pcss", "sampled:16", "fuzzy:16"};
+};
+struct PoseJitter {
+  double rms_px = 0.0;        // RMS distance of the projected corner from its mean
+  double step_px = 0.0;       // mean frame-to-frame motion of the projected corner
+  double bias_px = 0.0;       // distance of its mean from the true projection
+};
+struct TemporalRow {
+  std::string technique;
+  double flicker_raw = 0.0, flicker_smoothed = 0.0;  // mean |shadow(t) - shadow(t-1)|
+  double flicker_true = 0.0;  // the same drawn with the true pose (the technique's own noise)
+  std::size_t pixels = 0;     // receiver pixels per frame pair, on average
+};
+struct TemporalResult {
+  int still_from = 0, still_to = 0;  // the still stretch [from, to) in frames
+  PoseJitter raw, smoothed;
+  std::vector<TemporalRow> rows;
+};
+// Needs a current GL context. Throws InputError for a clip without a still stretch of 3
+// frames, a truth file that does not match the clip, or a scene without [ar].
+TemporalResult run_temporal_eval(const TemporalOptions& options);
+
 
 }  // namespace fss
