@@ -7,6 +7,7 @@
 // re-renders them (Renderer::set_lights): the title shows how many shadow passes ran.
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -24,7 +25,11 @@ struct Orbit {
   glm::vec3 target{0.0f};
   double last_x = 0, last_y = 0;
   bool dragging = false;
+  // An AR or depth scene's camera (pinhole intrinsics and pose) is kept exactly, the photo
+  // lined up with it, until the user first drags or scrolls.
+  bool moved = false;
   fss::Camera apply(fss::Camera c) const {
+    if (!moved) return c;
     c.intrinsics.reset();
     c.target = target;
     c.position = target + radius * glm::vec3(std::cos(pitch) * std::sin(yaw), std::sin(pitch),
@@ -70,6 +75,23 @@ int main(int argc, char** argv) {
   glfwMakeContextCurrent(win);
   glfwSwapInterval(1);
 
+  if (const auto& k = scene.camera.intrinsics) {
+    // The orbit starts where the AR camera is: centre -R^T t, looking along R^T z, with the
+    // intrinsics' vertical field of view (OpenCV's frame: x right, y down, z forward).
+    const glm::vec3 rv = scene.camera.rvec;
+    const float angle = glm::length(rv);
+    const glm::mat3 R = angle > 0.0f ? glm::mat3(glm::rotate(glm::mat4(1.0f), angle, rv / angle)) : glm::mat3(1.0f);
+    const glm::mat3 Rt = glm::transpose(R);
+    const glm::vec3 centre = -(Rt * scene.camera.tvec), forward = Rt * glm::vec3(0, 0, 1);
+    // Aim at where the view axis meets the receiver plane, or 1 unit ahead.
+    const glm::vec3 n = glm::normalize(scene.receiver.normal);
+    const float along = glm::dot(forward, n);
+    const float t = std::abs(along) > 1e-4f ? glm::dot(scene.receiver.point - centre, n) / along : 1.0f;
+    scene.camera.position = centre;
+    scene.camera.target = centre + forward * (t > 0.0f ? t : 1.0f);
+    scene.camera.up = -(Rt * glm::vec3(0, 1, 0));
+    scene.camera.fov_y = glm::degrees(2.0f * std::atan(0.5f * scene.render.height / (*k)[1]));
+  }
   const glm::vec3 offset = scene.camera.position - scene.camera.target;
   g_orbit.target = scene.camera.target;
   g_orbit.radius = glm::length(offset);
@@ -84,6 +106,7 @@ int main(int argc, char** argv) {
   });
   glfwSetCursorPosCallback(win, [](GLFWwindow*, double x, double y) {
     if (!g_orbit.dragging) return;
+    g_orbit.moved = true;
     g_orbit.yaw -= static_cast<float>(x - g_orbit.last_x) * 0.01f;
     g_orbit.pitch = glm::clamp(g_orbit.pitch + static_cast<float>(y - g_orbit.last_y) * 0.01f, 0.05f, 1.5f);
     g_orbit.last_x = x;
@@ -91,6 +114,7 @@ int main(int argc, char** argv) {
   });
   glfwSetScrollCallback(win, [](GLFWwindow*, double, double dy) {
     g_orbit.radius = glm::max(0.2f, g_orbit.radius * static_cast<float>(std::pow(0.9, dy)));
+    g_orbit.moved = true;
   });
 
   glfwSetKeyCallback(win, [](GLFWwindow*, int key, int, int action, int) {
