@@ -11,6 +11,7 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -20,6 +21,7 @@
 #include <fmt/format.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <spdlog/spdlog.h>
@@ -59,8 +61,11 @@ class FrameSource {
     if (!o.camera.empty()) {
       name_ = o.camera;
       const bool index = o.camera.find_first_not_of("0123456789") == std::string::npos;
+      // A missing device is our one message below, not OpenCV's warning too.
+      const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
       if (index) cap_.open(std::stoi(o.camera), cv::CAP_V4L2);
       else cap_.open(o.camera, cv::CAP_V4L2);
+      cv::utils::logging::setLogLevel(level);
       live_ = true;
     } else {
       name_ = o.video.string();
