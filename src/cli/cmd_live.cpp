@@ -1,4 +1,4 @@
-// fss live SCENE [--camera N | --video F] [--intrinsics F] [--frames N] [--screenshot F]
+// fss live SCENE [--camera N | --video F | --image F] [--intrinsics F] [--frames N] [--screenshot F]
 //               [--events F] [--no-panel]
 #include <iostream>
 
@@ -15,7 +15,7 @@ namespace fss::cli {
 
 void add_live_command(CLI::App& app) {
   struct Args {
-    std::string scene, camera, video, intrinsics, screenshot, events;
+    std::string scene, camera, video, image, intrinsics, screenshot, events;
     long frames = 0;
     bool no_panel = false;
   };
@@ -27,6 +27,7 @@ void add_live_command(CLI::App& app) {
   cmd->add_option("scene", a->scene, "scene file with an [ar] table (docs/ar.md)");
   cmd->add_option("--camera", a->camera, "camera device: an index (0) or a path (/dev/video0)");
   cmd->add_option("--video", a->video, "video file played as if live (overrides [ar] video)");
+  cmd->add_option("--image", a->image, "a photo shown as every frame (overrides [ar] image)");
   cmd->add_option("--intrinsics", a->intrinsics, "OpenCV calibration file: overrides [ar] intrinsics");
   cmd->add_option("--frames", a->frames,
                   "draw exactly N frames, none skipped, then stop (for screenshots and tests)");
@@ -44,13 +45,18 @@ void add_live_command(CLI::App& app) {
       if (!fs::is_regular_file(p, ec)) throw InputError(fmt::format("{} {}: file not found", flag, p));
       return fs::path(p);
     };
-    if (!a->camera.empty() && !a->video.empty())
-      throw InputError("--camera and --video: expected one of them, got both");
+    if (!a->camera.empty() + !a->video.empty() + !a->image.empty() > 1)
+      throw InputError("--camera, --video and --image: expected one of them");
     if (!a->video.empty()) o.video = existing(a->video, "--video");
-    else if (a->camera.empty()) o.video = o.scene.ar.video;
+    if (!a->image.empty()) o.image = existing(a->image, "--image");
     o.camera = a->camera;
-    if (o.camera.empty() && o.video.empty())
-      throw InputError(fmt::format("{}: no input: pass --camera N or --video FILE (or set [ar] video)", a->scene));
+    if (o.camera.empty() && o.video.empty() && o.image.empty()) {
+      o.video = o.scene.ar.video;
+      o.image = o.scene.ar.image;
+    }
+    if (o.camera.empty() && o.video.empty() && o.image.empty())
+      throw InputError(fmt::format("{}: no input: pass --camera N, --video FILE or --image PHOTO "
+                                   "(or set [ar] video or image)", a->scene));
     if (!a->intrinsics.empty()) o.scene.ar.intrinsics = existing(a->intrinsics, "--intrinsics");
     if (a->frames < 0 || a->frames > 100000)
       throw InputError(fmt::format("--frames {}: expected 1 to 100000 (0: until the window closes)", a->frames));

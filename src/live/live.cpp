@@ -26,6 +26,7 @@
 #include <opencv2/videoio.hpp>
 #include <spdlog/spdlog.h>
 
+#include "ar/photo.h"
 #include "ar/photo_compositor.h"
 #include "fss/ar/ar.h"
 #include "fss/ar/environment.h"
@@ -58,6 +59,15 @@ int key_from_name(const std::string& n) {
 class FrameSource {
  public:
   explicit FrameSource(const LiveOptions& o) : every_frame_(o.frames > 0) {
+    if (!o.image.empty()) {
+      // A photo: the same frame again and again, as a camera on a tripod would give.
+      name_ = o.image.string();
+      first_ = read_photo_bgr(o.image);
+      still_ = first_.clone();
+      live_ = true;
+      fps_ = 30.0;
+      return;
+    }
     if (!o.camera.empty()) {
       name_ = o.camera;
       const bool index = o.camera.find_first_not_of("0123456789") == std::string::npos;
@@ -96,6 +106,14 @@ class FrameSource {
       return true;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (!still_.empty()) {
+      if (!every_frame_ && wall < (index_ + 1) / fps_)  // paced like a 30 fps camera
+        std::this_thread::sleep_for(std::chrono::duration<double>((index_ + 1) / fps_ - wall));
+      ++index_;
+      bgr = still_;
+      t = every_frame_ ? index_ / fps_ : wall;
+      return true;
+    }
     if (live_) {
       if (!cap_.read(bgr) || bgr.empty()) throw RuntimeError(fmt::format("--camera {}: the camera stopped", name_));
       t = wall;
@@ -130,7 +148,7 @@ class FrameSource {
   bool every_frame_, live_ = false;
   std::string name_;
   cv::VideoCapture cap_;
-  cv::Mat first_;
+  cv::Mat first_, still_;
   double fps_ = 30.0;
   long index_ = 0, loop_base_ = 0;
   std::chrono::steady_clock::time_point start_;

@@ -28,6 +28,7 @@ struct LiveOptions {
   Scene scene;                      // with scene.ar filled (flags applied)
   std::string camera;               // a device index ("0") or path ("/dev/video0"); or empty
   std::filesystem::path video;      // a file played as if live; or empty
+  std::filesystem::path image;      // a photo shown as every frame (a still camera); or empty
   long frames = 0;                  // > 0: draw exactly this many frames, none skipped, then stop
   std::filesystem::path screenshot; // PNG of what the window showed at the last frame
   std::vector<ScriptedEvent> events;
