@@ -56,26 +56,21 @@ void run(const ArArgs& a) {
   ArJob job;
   job.scene = load_scene(a.scene);
   ArOptions& ar = job.scene.ar;
-  auto existing = [](const std::string& p, const char* flag) {
-    std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) throw InputError(fmt::format("{} {}: file not found", flag, p));
-    return fs::path(p);
-  };
   if (!a.image.empty()) {
-    ar.image = existing(a.image, "--image");
+    ar.image = existing_file(a.image, "--image");
     ar.video.clear();
   }
   if (!a.video.empty()) {
-    ar.video = existing(a.video, "--video");
+    ar.video = existing_file(a.video, "--video");
     ar.image.clear();
   }
-  if (!a.intrinsics.empty()) ar.intrinsics = existing(a.intrinsics, "--intrinsics");
+  if (!a.intrinsics.empty()) ar.intrinsics = existing_file(a.intrinsics, "--intrinsics");
   if (!a.env.empty()) {
     // The panorama's lights replace the scene's own; the photo stays the background. Its up
     // is the board's normal (scene +y) and its centre column looks along the board's columns
     // (scene +x); [environment] rotation_deg in the scene turns it (docs/ar.md).
     job.scene.lights.clear();
-    job.scene.environment.image = existing(a.env, "--env");
+    job.scene.environment.image = existing_file(a.env, "--env");
     job.scene.environment.background = false;
   }
   job.output = a.output;

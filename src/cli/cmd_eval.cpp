@@ -30,20 +30,14 @@ std::vector<std::string> split_list(const std::string& t) {
 void run_temporal(const std::vector<std::string>& scenes, const std::string& video,
                   const std::string& truth, const std::string& intrinsics,
                   const std::string& techniques, bool techniques_set, const std::string& out) {
-  namespace fs = std::filesystem;
   if (scenes.size() != 1)
     throw InputError(fmt::format("--video: expected one AR scene, got {}", scenes.size()));
   if (truth.empty()) throw InputError("--video: --truth TRUTH.json is required (fss ar synth-video --truth-out)");
-  auto existing = [](const std::string& p, const char* flag) {
-    std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) throw InputError(fmt::format("{} {}: file not found", flag, p));
-    return fs::path(p);
-  };
   TemporalOptions o;
   o.scene = load_scene(scenes[0]);
-  o.video = existing(video, "--video");
-  o.truth = existing(truth, "--truth");
-  if (!intrinsics.empty()) o.scene.ar.intrinsics = existing(intrinsics, "--intrinsics");
+  o.video = existing_file(video, "--video");
+  o.truth = existing_file(truth, "--truth");
+  if (!intrinsics.empty()) o.scene.ar.intrinsics = existing_file(intrinsics, "--intrinsics");
   if (techniques_set) o.techniques = split_list(techniques);
   for (auto& spec : o.techniques) parse_technique_spec(spec);  // fail before any work
   o.out = out;

@@ -36,19 +36,13 @@ void add_live_command(CLI::App& app) {
                   "scripted input: lines \"FRAME click X Y\" or \"FRAME key NAME\" (docs/live.md)");
   cmd->add_flag("--no-panel", a->no_panel, "the picture alone, no panel beside it");
   cmd->callback([a] {
-    namespace fs = std::filesystem;
     if (a->scene.empty()) throw InputError("live: expected a scene file (fss live SCENE --video F)");
     live::LiveOptions o;
     o.scene = load_scene(a->scene);
-    auto existing = [](const std::string& p, const char* flag) {
-      std::error_code ec;
-      if (!fs::is_regular_file(p, ec)) throw InputError(fmt::format("{} {}: file not found", flag, p));
-      return fs::path(p);
-    };
     if (!a->camera.empty() + !a->video.empty() + !a->image.empty() > 1)
       throw InputError("--camera, --video and --image: expected one of them");
-    if (!a->video.empty()) o.video = existing(a->video, "--video");
-    if (!a->image.empty()) o.image = existing(a->image, "--image");
+    if (!a->video.empty()) o.video = existing_file(a->video, "--video");
+    if (!a->image.empty()) o.image = existing_file(a->image, "--image");
     o.camera = a->camera;
     if (o.camera.empty() && o.video.empty() && o.image.empty()) {
       o.video = o.scene.ar.video;
@@ -57,7 +51,7 @@ void add_live_command(CLI::App& app) {
     if (o.camera.empty() && o.video.empty() && o.image.empty())
       throw InputError(fmt::format("{}: no input: pass --camera N, --video FILE or --image PHOTO "
                                    "(or set [ar] video or image)", a->scene));
-    if (!a->intrinsics.empty()) o.scene.ar.intrinsics = existing(a->intrinsics, "--intrinsics");
+    if (!a->intrinsics.empty()) o.scene.ar.intrinsics = existing_file(a->intrinsics, "--intrinsics");
     if (a->frames < 0 || a->frames > 100000)
       throw InputError(fmt::format("--frames {}: expected 1 to 100000 (0: until the window closes)", a->frames));
     o.frames = a->frames;
@@ -67,7 +61,7 @@ void add_live_command(CLI::App& app) {
       check_outputs_apart({{"--screenshot", a->screenshot}}, scene_input_files(o.scene));
       o.screenshot = a->screenshot;
     }
-    if (!a->events.empty()) o.events = live::read_events(existing(a->events, "--events"));
+    if (!a->events.empty()) o.events = live::read_events(existing_file(a->events, "--events"));
     o.panel = !a->no_panel;
     const live::LiveResult r = live::run_live(o);
     // A summary that scripts and tests read, one "key value" a line.

@@ -1,6 +1,7 @@
 #pragma once
 // The fss command line: one function per subcommand group, registered on the CLI11 app.
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <string>
 
@@ -34,6 +35,9 @@ inline const CLI::Validator kFinite(
       return std::string();
     },
     "FINITE");
+
+// The input file an option names, or InputError "FLAG PATH: file not found".
+std::filesystem::path existing_file(const std::string& path, const char* flag);
 
 // Where the git-ignored data/ folder is: $FSS_DATA_DIR, else <source>/data.
 std::string data_dir();

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include <fmt/format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -19,6 +20,13 @@ namespace fss::cli {
 std::string data_dir() {
   if (const char* d = std::getenv("FSS_DATA_DIR"); d && *d) return d;
   return std::string(FSS_SOURCE_DIR) + "/data";
+}
+
+std::filesystem::path existing_file(const std::string& path, const char* flag) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(fmt::format("{} {}: file not found", flag, path));
+  return path;
 }
 }  // namespace fss::cli
 
