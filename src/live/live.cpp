@@ -371,8 +371,8 @@ LiveResult run_live(const LiveOptions& o) {
     std::vector<ScriptedEvent> events = o.events;
     std::stable_sort(events.begin(), events.end(),
                      [](const ScriptedEvent& a, const ScriptedEvent& b) { return a.frame < b.frame; });
-    const auto t_start = std::chrono::steady_clock::now();
-    auto t_prev = t_start;
+    auto t_prev = std::chrono::steady_clock::now();
+    double fps = 0.0;  // smoothed over the last frames
     cv::Mat bgr;
     Frame shot;  // what the window showed last (--screenshot)
     for (long frame = 0; !glfwWindowShouldClose(win) && !app.quit; ++frame) {
@@ -426,19 +426,16 @@ LiveResult run_live(const LiveOptions& o) {
       panel.apply();  // what the panel and keys changed since the last frame
 
       cv::Mat out;
-      Frame rendered;
       if (pose.state == FramePose::State::Lost) {
         out = photo.photo_alone(bgr);
       } else {
         renderer.set_camera(ar_camera(scene.camera, photo.camera(), pose.rvec, pose.tvec));
         photo.set_photo(renderer, bgr);
-        rendered = renderer.render();
-        out = photo.compose(rendered, bgr);
+        out = photo.compose(renderer.render(), bgr);
       }
-      cv::Mat rgb;
-      cv::cvtColor(out, rgb, cv::COLOR_BGR2RGB);
+      if (!out.isContinuous()) out = out.clone();
       glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-      glTextureSubImage2D(tex, 0, 0, 0, W, H, GL_RGB, GL_UNSIGNED_BYTE, rgb.data);
+      glTextureSubImage2D(tex, 0, 0, 0, W, H, GL_BGR, GL_UNSIGNED_BYTE, out.data);  // tightly packed BGR8
 
       glBindFramebuffer(GL_FRAMEBUFFER, 0);
       glDisable(GL_FRAMEBUFFER_SRGB);
@@ -452,16 +449,17 @@ LiveResult run_live(const LiveOptions& o) {
       const auto now = std::chrono::steady_clock::now();
       const double dt = std::chrono::duration<double>(now - t_prev).count();
       t_prev = now;
+      if (dt > 0) fps = fps == 0.0 ? 1.0 / dt : 0.9 * fps + 0.1 / dt;
       if (o.panel) {
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
-        panel.draw(dt, pose, frame);
+        panel.draw(fps, pose, frame);
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       }
       glfwSetWindowTitle(win, fmt::format("fss live: {}, {} parts, {:.1f} fps", renderer.stats().technique,
-                                          renderer.stats().parts, panel.fps()).c_str());
+                                          renderer.stats().parts, fps).c_str());
       ++result.frames;
       if (!o.screenshot.empty()) shot = read_window(win_w, win_h);
       glfwSwapBuffers(win);

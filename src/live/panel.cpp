@@ -52,7 +52,8 @@ LivePanel::LivePanel(Renderer& renderer, const Scene& scene, VideoPoseTracker& p
                      int width, int height)
     : renderer_(renderer), poses_(poses), x_(x), width_(width), height_(height),
       techniques_(technique_names()), options_(scene.render.technique_options),
-      lights_(scene.lights), shipped_(FuzzySystem::shipped_names()) {
+      lights_(scene.lights), shipped_(FuzzySystem::shipped_names()),
+      edit_file_(std::filesystem::temp_directory_path() / fmt::format("fss-live-{}.fll", ::getpid())) {
   technique_ = static_cast<int>(
       std::find(techniques_.begin(), techniques_.end(), scene.render.technique) - techniques_.begin());
   if (technique_ >= static_cast<int>(techniques_.size())) technique_ = 0;
@@ -70,25 +71,26 @@ LivePanel::LivePanel(Renderer& renderer, const Scene& scene, VideoPoseTracker& p
   glTextureStorage2D(surface_tex_, 1, GL_RGBA8, kSurface, kSurface);
   glTextureParameteri(surface_tex_, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTextureParameteri(surface_tex_, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  try {
-    load_system();
-  } catch (const InputError& e) {
-    message_ = e.what();
-  }
+  load_system();
 }
 
 LivePanel::~LivePanel() {
   glDeleteTextures(1, &surface_tex_);
-  if (!edited_file_.empty()) {
-    std::error_code ec;
-    std::filesystem::remove(edited_file_, ec);
-  }
+  std::error_code ec;
+  std::filesystem::remove(edit_file_, ec);  // absent unless a drag edited the system
 }
 
 void LivePanel::load_system() {
   const std::string name = fis_.empty() ? FuzzyTechniqueOptions::default_system(parts_) : fis_;
   edited_.reset();
-  edited_.emplace(is_shipped_system_name(name) ? FuzzySystem::shipped(name) : FuzzySystem::load(name));
+  edits_ = false;
+  surface_dirty_ = true;
+  try {
+    edited_.emplace(is_shipped_system_name(name) ? FuzzySystem::shipped(name) : FuzzySystem::load(name));
+  } catch (const InputError& e) {
+    message_ = e.what();
+    return;
+  }
   params_ = edited_->parameters();
   param_labels_.clear();
   std::vector<FuzzySystem::Variable> vars = edited_->inputs();
@@ -101,8 +103,12 @@ void LivePanel::load_system() {
     param_labels_.clear();
     for (std::size_t i = 0; i < params_.size(); ++i) param_labels_.push_back(fmt::format("p[{}]", i));
   }
-  edited_file_.clear();
-  surface_dirty_ = true;
+}
+
+void LivePanel::choose_system(const std::string& fis) {
+  fis_ = fis;
+  load_system();
+  technique_dirty_ = techniques_[technique_] == "fuzzy";
 }
 
 void LivePanel::select_technique(int index) {
@@ -116,14 +122,7 @@ void LivePanel::set_parts(int parts) {
   for (Light& l : lights_)
     if (is_area(l)) l.parts = parts_;
   lights_dirty_ = true;
-  if (fis_.empty() && edited_file_.empty()) {
-    // The default system follows the part count.
-    try {
-      load_system();
-    } catch (const InputError& e) {
-      message_ = e.what();
-    }
-  }
+  if (fis_.empty() && !edits_) load_system();  // the default system follows the part count
 }
 
 void LivePanel::on_key(int key) {
@@ -147,13 +146,7 @@ void LivePanel::on_key(int key) {
   } else if (key == GLFW_KEY_F) {
     // "" (the default) then each shipped system in turn.
     const auto at = std::find(shipped_.begin(), shipped_.end(), fis_);
-    fis_ = fis_.empty() ? shipped_.front() : at == shipped_.end() || at + 1 == shipped_.end() ? "" : *(at + 1);
-    try {
-      load_system();
-    } catch (const InputError& e) {
-      message_ = e.what();
-    }
-    technique_dirty_ = techniques_[technique_] == "fuzzy";
+    choose_system(fis_.empty() ? shipped_.front() : at == shipped_.end() || at + 1 == shipped_.end() ? "" : *(at + 1));
   }
 }
 
@@ -178,7 +171,7 @@ void LivePanel::apply() {
     technique_dirty_ = false;
     Parameters opts = options_;
     if (techniques_[technique_] == "fuzzy") {
-      if (!edited_file_.empty()) opts.set("fis", edited_file_);
+      if (edits_) opts.set("fis", edit_file_.string());
       else if (fis_.empty()) opts.erase("fis");
       else opts.set("fis", fis_);
     }
@@ -216,27 +209,11 @@ void LivePanel::update_surface() {
 
 void LivePanel::draw_fuzzy() {
   std::string current = fis_.empty() ? "default (" + FuzzyTechniqueOptions::default_system(parts_) + ")" : fis_;
-  if (!edited_file_.empty()) current += " (edited)";
+  if (edits_) current += " (edited)";
   if (ImGui::BeginCombo("system", current.c_str())) {
-    if (ImGui::Selectable("default for the part count", fis_.empty())) {
-      fis_.clear();
-      try {
-        load_system();
-      } catch (const InputError& e) {
-        message_ = e.what();
-      }
-      technique_dirty_ = true;
-    }
+    if (ImGui::Selectable("default for the part count", fis_.empty())) choose_system("");
     for (const std::string& s : shipped_)
-      if (ImGui::Selectable(s.c_str(), s == fis_)) {
-        fis_ = s;
-        try {
-          load_system();
-        } catch (const InputError& e) {
-          message_ = e.what();
-        }
-        technique_dirty_ = true;
-      }
+      if (ImGui::Selectable(s.c_str(), s == fis_)) choose_system(s);
     ImGui::EndCombo();
   }
   if (!edited_) return;
@@ -260,8 +237,8 @@ void LivePanel::draw_fuzzy() {
       }
       // The technique bakes the system into its table: once a drag ends, not at every step.
       if (ImGui::IsItemDeactivatedAfterEdit()) {
-        edited_file_ = (std::filesystem::temp_directory_path() / fmt::format("fss-live-{}.fll", ::getpid())).string();
-        write_file_atomic(edited_file_, edited_->to_fll());
+        write_file_atomic(edit_file_, edited_->to_fll());
+        edits_ = true;
         technique_dirty_ = techniques_[technique_] == "fuzzy";
       }
       ImGui::PopID();
@@ -270,13 +247,12 @@ void LivePanel::draw_fuzzy() {
   }
 }
 
-void LivePanel::draw(double frame_seconds, const FramePose& pose, long frame) {
-  if (frame_seconds > 0) fps_ = fps_ == 0.0 ? 1.0 / frame_seconds : 0.9 * fps_ + 0.1 / frame_seconds;
+void LivePanel::draw(double fps, const FramePose& pose, long frame) {
   ImGui::SetNextWindowPos(ImVec2(static_cast<float>(x_), 0.0f));
   ImGui::SetNextWindowSize(ImVec2(static_cast<float>(width_), static_cast<float>(height_)));
   ImGui::Begin("fss live", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   const RenderStats& st = renderer_.stats();
-  ImGui::Text("%.1f fps   frame %ld", fps_, frame);
+  ImGui::Text("%.1f fps   frame %ld", fps, frame);
   ImGui::Text("GPU: shadow %.2f ms  main %.2f ms  cache %.2f ms", st.gpu.shadow_ms, st.gpu.main_ms,
               st.gpu.shadow_cache_ms);
   ImGui::Text("shadow passes %llu   techniques built %llu",

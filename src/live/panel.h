@@ -2,6 +2,7 @@
 // The `fss live` panel (Dear ImGui) and the keys that do the same: what it changes goes to the
 // renderer through its own calls (set_technique, set_lights, set_object_transform), never by
 // making a new renderer, so that a switch redoes only what depends on it (docs/live.md).
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,8 +37,7 @@ class LivePanel {
   // Sends what changed since the last call to the renderer (once per frame, before it draws).
   void apply();
   // The panel's widgets for this frame (between ImGui::NewFrame and ImGui::Render).
-  void draw(double frame_seconds, const FramePose& pose, long frame);
-  double fps() const { return fps_; }
+  void draw(double fps, const FramePose& pose, long frame);
 
  private:
   Renderer& renderer_;
@@ -52,23 +52,27 @@ class LivePanel {
   int object_ = 0;
   int parts_ = 16;
   // The fuzzy system: "" = the default for the part count, else a shipped name; `edited` is
-  // the system being edited (loaded from that choice) and its parameters.
+  // the system being edited (loaded from that choice) and its parameters. Once a drag changed
+  // it (`edits_`) it is written as FLL to `edit_file_` (removed at exit) and handed to the
+  // technique as fis.
   std::vector<std::string> shipped_;
   std::string fis_;
   std::optional<FuzzySystem> edited_;
   std::vector<double> params_;
   std::vector<std::string> param_labels_;
-  std::string edited_file_;  // the edited system as FLL, handed to the technique as fis
+  std::filesystem::path edit_file_;
+  bool edits_ = false;
   bool technique_dirty_ = false, lights_dirty_ = false, surface_dirty_ = true;
   float slice_ = 0.5f;       // a third input's value for the surface of a 3-input system
   unsigned surface_tex_ = 0;
   static constexpr int kSurface = 64;
-  double fps_ = 0.0;
   std::string message_;
 
   void select_technique(int index);
   void set_parts(int parts);
+  // Loads the chosen system for editing (an error goes to the panel's message).
   void load_system();
+  void choose_system(const std::string& fis);
   void update_surface();
   void draw_fuzzy();
 };
