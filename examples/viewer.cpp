@@ -7,7 +7,6 @@
 // re-renders them (Renderer::set_lights): the title shows how many shadow passes ran.
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
-#include <glm/gtc/matrix_transform.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -76,20 +75,19 @@ int main(int argc, char** argv) {
   glfwSwapInterval(1);
 
   if (const auto& k = scene.camera.intrinsics) {
-    // The orbit starts where the AR camera is: centre -R^T t, looking along R^T z, with the
-    // intrinsics' vertical field of view (OpenCV's frame: x right, y down, z forward).
-    const glm::vec3 rv = scene.camera.rvec;
-    const float angle = glm::length(rv);
-    const glm::mat3 R = angle > 0.0f ? glm::mat3(glm::rotate(glm::mat4(1.0f), angle, rv / angle)) : glm::mat3(1.0f);
-    const glm::mat3 Rt = glm::transpose(R);
-    const glm::vec3 centre = -(Rt * scene.camera.tvec), forward = Rt * glm::vec3(0, 0, 1);
+    // The orbit starts where the AR camera is: the renderer's view matrix inverted gives its
+    // centre, view axis and up, and the intrinsics its vertical field of view.
+    glm::mat4 view, proj;
+    fss::camera_matrices(scene.camera, scene.render.width, scene.render.height, view, proj);
+    const glm::mat4 eye_to_world = glm::inverse(view);
+    const glm::vec3 centre(eye_to_world[3]), forward = -glm::vec3(eye_to_world[2]);
     // Aim at where the view axis meets the receiver plane, or 1 unit ahead.
     const glm::vec3 n = glm::normalize(scene.receiver.normal);
     const float along = glm::dot(forward, n);
     const float t = std::abs(along) > 1e-4f ? glm::dot(scene.receiver.point - centre, n) / along : 1.0f;
     scene.camera.position = centre;
     scene.camera.target = centre + forward * (t > 0.0f ? t : 1.0f);
-    scene.camera.up = -(Rt * glm::vec3(0, 1, 0));
+    scene.camera.up = glm::vec3(eye_to_world[1]);
     scene.camera.fov_y = glm::degrees(2.0f * std::atan(0.5f * scene.render.height / (*k)[1]));
   }
   const glm::vec3 offset = scene.camera.position - scene.camera.target;

@@ -196,10 +196,10 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
 }
 
 // Where the photo pixel (u, v) looks at on the receiver plane, in the scene frame: the pixel
-// undistorted with the lens (when the window shows the photo as it is) to a ray of the
-// tracked camera, intersected with the plane. None when the ray runs away from the plane.
-std::optional<glm::dvec3> receiver_point(const Intrinsics& k, bool photo_distorted,
-                                         const glm::dvec3& rvec, const glm::dvec3& tvec,
+// undistorted with the lens (when the window shows the photo as it is) to a ray of `camera`
+// (the tracked camera the frame is drawn with), intersected with the plane. None when the ray
+// runs away from the plane.
+std::optional<glm::dvec3> receiver_point(const Intrinsics& k, bool photo_distorted, const Camera& camera,
                                          const Receiver& receiver, double u, double v) {
   double xn = (u - k.cx) / k.fx, yn = (v - k.cy) / k.fy;
   if (photo_distorted) {
@@ -210,13 +210,13 @@ std::optional<glm::dvec3> receiver_point(const Intrinsics& k, bool photo_distort
     xn = out[0].x;
     yn = out[0].y;
   }
-  cv::Matx33d R;
-  cv::Rodrigues(cv::Vec3d(rvec.x, rvec.y, rvec.z), R);
-  const cv::Vec3d d_board = R.t() * cv::Vec3d(xn, yn, 1.0);
-  const cv::Vec3d c_board = -(R.t() * cv::Vec3d(tvec.x, tvec.y, tvec.z));
-  const glm::dmat3 S = scene_from_board();
-  const glm::dvec3 d = S * glm::dvec3(d_board[0], d_board[1], d_board[2]);
-  const glm::dvec3 c = S * glm::dvec3(c_board[0], c_board[1], c_board[2]);
+  // The renderer's own view matrix, inverted: the ray (xn, yn, 1) of OpenCV's camera frame is
+  // (xn, -yn, -1) in GL's eye frame.
+  glm::mat4 view, proj;
+  camera_matrices(camera, 1, 1, view, proj);  // the view does not depend on the image size
+  const glm::dmat4 eye_to_world = glm::inverse(glm::dmat4(view));
+  const glm::dvec3 c(eye_to_world[3]);
+  const glm::dvec3 d = glm::dmat3(eye_to_world) * glm::dvec3(xn, -yn, -1.0);
   const glm::dvec3 n = glm::normalize(glm::dvec3(receiver.normal));
   const double dn = glm::dot(d, n);
   if (std::abs(dn) < 1e-12) return std::nullopt;
@@ -414,8 +414,8 @@ LiveResult run_live(const LiveOptions& o) {
         app.click_pending = false;
         if (pose.state != FramePose::State::Lost && !scene.objects.empty()) {
           const bool distorted = has_distortion(k) && !ar.undistort;
-          if (auto hit = receiver_point(k, distorted, pose.rvec, pose.tvec, scene.receiver,
-                                        app.click_x, app.click_y)) {
+          const Camera camera = ar_camera(scene.camera, photo.camera(), pose.rvec, pose.tvec);
+          if (auto hit = receiver_point(k, distorted, camera, scene.receiver, app.click_x, app.click_y)) {
             panel.place_object(*hit);
             ++result.placements;
           }
