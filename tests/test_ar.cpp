@@ -682,11 +682,9 @@ TEST(TemporalEval, ReportsJitterAndFlickerOnTheStillStretch) {
     EXPECT_LT(std::stod(f[6]), 0.1);
   }
   EXPECT_EQ(names, (std::vector<std::string>{"hard", "sampled:4"}));
-  std::ifstream md(out / "temporal.md");
-  std::stringstream text;
-  text << md.rdbuf();
-  EXPECT_NE(text.str().find("still stretch frames 0..6 (7 frames)"), std::string::npos) << text.str();
-  EXPECT_NE(text.str().find("Least flicker with the smoothed pose"), std::string::npos);
+  const std::string text = fss::test::slurp(out / "temporal.md");
+  EXPECT_NE(text.find("still stretch frames 0..6 (7 frames)"), std::string::npos) << text;
+  EXPECT_NE(text.find("Least flicker with the smoothed pose"), std::string::npos);
   // Not an AR scene, and a truth file for another clip: exit 2, one message.
   std::ofstream(dir.path() / "plain.toml") << "[[object]]\nshape = \"sphere\"\n" << kLight;
   run = run_cli("eval " + q(dir.path() / "plain.toml") + " --video " + q(clip) + " --truth " + q(truth) + " -o " + q(out));

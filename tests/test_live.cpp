@@ -43,14 +43,8 @@ LiveRun run_live(const fs::path& dir, const std::string& args) {
   const int status = std::system(cmd.c_str());
   LiveRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  auto slurp = [](const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  r.out = slurp(out);
-  r.err = slurp(err);
+  r.out = fss::test::slurp(out);
+  r.err = fss::test::slurp(err);
   std::istringstream lines(r.out);
   std::string k, v;
   while (lines >> k >> v) r.summary[k] = v;

@@ -19,20 +19,6 @@
 
 namespace fss::test {
 
-// The first "KEY": [x, y, z] of a JSON file (fss's pose and truth files), or NaNs when it is
-// not there.
-inline glm::dvec3 json_vec3(const std::filesystem::path& file, const std::string& key) {
-  std::ifstream in(file);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string json = ss.str();
-  glm::dvec3 v(std::nan(""));
-  const std::size_t at = json.find("\"" + key + "\": [");
-  if (at != std::string::npos)
-    std::sscanf(json.c_str() + at + key.size() + 5, "%lf, %lf, %lf", &v.x, &v.y, &v.z);
-  return v;
-}
-
 class TempDir {
  public:
   explicit TempDir(const std::string& tag = "fss_test") {
@@ -58,6 +44,17 @@ inline std::string slurp(const std::filesystem::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// The first "KEY": [x, y, z] of a JSON file (fss's pose and truth files), or NaNs when it is
+// not there.
+inline glm::dvec3 json_vec3(const std::filesystem::path& file, const std::string& key) {
+  const std::string json = slurp(file);
+  glm::dvec3 v(std::nan(""));
+  const std::size_t at = json.find("\"" + key + "\": [");
+  if (at != std::string::npos)
+    std::sscanf(json.c_str() + at + key.size() + 5, "%lf, %lf, %lf", &v.x, &v.y, &v.z);
+  return v;
 }
 
 // The process's headless context, made on first use and kept current.
