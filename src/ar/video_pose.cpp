@@ -16,7 +16,7 @@ const char* FramePose::state_name() const {
 }
 
 VideoPoseTracker::VideoPoseTracker(const ArOptions& ar, const Intrinsics& intrinsics)
-    : ar_(ar), tracker_(std::make_unique<Tracker>(ar.target, intrinsics)), filter_(ar.smoothing) {}
+    : lost_frames_(ar.lost_frames), tracker_(std::make_unique<Tracker>(ar.target, intrinsics)), filter_(ar.smoothing) {}
 
 VideoPoseTracker::~VideoPoseTracker() = default;
 
@@ -39,15 +39,15 @@ FramePose VideoPoseTracker::next(const std::uint8_t* pixels, int width, int heig
     p.state = FramePose::State::Tracked;
   } else {
     ++lost_run_;
-    if (have_pose_ && lost_run_ <= ar_.lost_frames) {
+    if (have_pose_ && lost_run_ <= lost_frames_) {
       if (lost_run_ == 1)
         spdlog::warn("frame {}: target lost, keeping the last pose for up to {} frames", frame,
-                     ar_.lost_frames);
+                     lost_frames_);
       p.state = FramePose::State::Held;
     } else {
       if (have_pose_)
         spdlog::warn("frame {}: target lost for more than {} frames, showing the photo alone",
-                     frame, ar_.lost_frames);
+                     frame, lost_frames_);
       else if (frame == 0 || lost_run_ == 1)
         spdlog::warn("frame {}: target not found, showing the photo alone", frame);
       have_pose_ = false;

@@ -128,7 +128,7 @@ class VideoPoseTracker {
   bool smoothing() const { return smoothing_; }
 
  private:
-  ArOptions ar_;
+  int lost_frames_;
   std::unique_ptr<Tracker> tracker_;
   PoseFilter filter_;
   bool smoothing_ = true, have_pose_ = false;
