@@ -142,14 +142,14 @@ TemporalResult run_temporal_eval(const TemporalOptions& o) {
                                  o.truth.string()));
 
   const Intrinsics k = ar_intrinsics(o.scene.ar, W, H);
-  VideoPoseTracker raw(o.scene.ar, k), smoothed(o.scene.ar, k);
-  raw.set_smoothing(false);
+  // One detection a frame: the raw pose is its own solvePnP measurement (none where the target
+  // is not found), the smoothed one what fss ar draws with.
+  VideoPoseTracker tracker(o.scene.ar, k);
   std::vector<Pose> raw_pose(frames.size()), smooth_pose(frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    for (auto [tracker, poses] : {std::pair{&raw, &raw_pose}, std::pair{&smoothed, &smooth_pose}}) {
-      const FramePose p = tracker->next(frames[i].ptr<std::uint8_t>(), W, H, 3, i / fps, static_cast<long>(i));
-      (*poses)[i] = {p.rvec, p.tvec, p.state != FramePose::State::Lost};
-    }
+    const FramePose p = tracker.next(frames[i].ptr<std::uint8_t>(), W, H, 3, i / fps, static_cast<long>(i));
+    raw_pose[i] = {p.measured.rvec, p.measured.tvec, p.measured.found};
+    smooth_pose[i] = {p.rvec, p.tvec, p.state != FramePose::State::Lost};
   }
 
   // Jitter of the board's far outer corner, projected with the lens.
