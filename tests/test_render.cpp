@@ -245,6 +245,43 @@ TEST(Render, DepthBoundsPyramidChangesNoPixel) {
   EXPECT_LT(worst, 1e-5);
 }
 
+TEST(Render, DepthBoundsPyramidChangesNoPixelAtAnyMapSizeNorAVertex) {
+  // The pyramid's levels differ from pixel to pixel and from vertex to vertex; they are
+  // offsets into one texture level, so that no fetch depends on a per-invocation mip level
+  // (llvmpipe's vertex stage once read some vertices' bounds from another vertex's level and
+  // the per-vertex shadow cache found umbra at lit vertices). A map side that 8 does not
+  // divide (300) has a partial last tile. The second frame reuses the maps: the objects read
+  // the per-vertex cache filled with the pyramid's answers.
+  test::gl_context();
+  for (int map : {512, 300}) {
+    SCOPED_TRACE(map);
+    Scene s = sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, "fuzzy", 2.0f);
+    s.render.shadow_map_size = map;
+    s.camera.projection = Camera::Projection::Perspective;
+    s.camera.position = {0.9f, 0.6f, 0.9f};
+    s.camera.target = {0.0f, 0.45f, 0.0f};
+    s.camera.up = {0.0f, 1.0f, 0.0f};
+    s.camera.fov_y = 30.0f;
+    Frame on[2], off[2];
+    s.render.technique_options.set("depth_bounds", "on");
+    Renderer r_on(s);
+    on[0] = r_on.render();
+    on[1] = r_on.render();
+    s.render.technique_options.set("depth_bounds", "off");
+    Renderer r_off(s);
+    off[0] = r_off.render();
+    off[1] = r_off.render();
+    ASSERT_EQ(r_on.stats().shadow_cache_fills, 1u);
+    for (int f = 0; f < 2; ++f) {
+      SCOPED_TRACE(f);
+      double worst = 0.0;
+      for (std::size_t i = 0; i < on[f].shadow.size(); ++i)
+        worst = std::max(worst, double(std::abs(on[f].shadow[i] - off[f].shadow[i])));
+      EXPECT_LT(worst, 1e-5);
+    }
+  }
+}
+
 TEST(Render, GeometryShaderPathEqualsLayeredPath) {
   test::gl_context();
   Scene s = sphere_over_plane(64, 0.5f, 0.25f, 0.8f, 16, "sampled");

@@ -382,6 +382,11 @@ struct Renderer::Impl {
     if (maps->depth_bounds() != 0) {
       glBindTextureUnit(1, maps->depth_bounds());
       glProgramUniform1i(program, glGetUniformLocation(program, "fss_depth_bounds"), 1);
+      const auto& levels = maps->depth_bounds_levels();
+      glProgramUniform4iv(program, glGetUniformLocation(program, "fss_depth_bounds_level"),
+                          static_cast<GLsizei>(levels.size()), glm::value_ptr(levels[0]));
+      glProgramUniform1i(program, glGetUniformLocation(program, "fss_depth_bounds_levels"),
+                         static_cast<int>(levels.size()));
     }
     technique->bind(program, 2);
   }

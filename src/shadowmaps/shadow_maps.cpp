@@ -231,21 +231,34 @@ void ShadowMaps::render(const std::vector<ShadowCaster>& casters, float bias_slo
 
 std::size_t ShadowMaps::bytes() const {
   std::size_t b = static_cast<std::size_t>(size_) * size_ * 4 * parts_.size();
-  for (int k = 0, s = size_ / 8; k < bounds_levels_; ++k, s = std::max(s / 2, 1))
-    b += static_cast<std::size_t>(s) * s * 8 * parts_.size();
+  b += static_cast<std::size_t>(bounds_w_) * bounds_h_ * 8 * parts_.size();
   return b;
 }
 
 void ShadowMaps::enable_depth_bounds() {
   if (bounds_ || size_ < 8) return;
-  int levels = 1;
-  for (int s = size_ / 8; s > 1; s /= 2) ++levels;
+  // Every level in one texture level (a mip atlas): level 0 at the origin, the levels above it
+  // stacked in a column to its right. A lookup then always fetches from texture level 0 at a
+  // per-pixel offset: llvmpipe's vertex stage fetched some vertices' texels from another lane's
+  // mip level when texelFetch's level differed between the vertices of one SIMD batch (the
+  // per-vertex shadow cache found umbra at lit vertices). Sizes round up, so that every map
+  // texel is inside level 0 and every texel of a level inside one of the level above.
+  bounds_levels_.clear();
+  int s = (size_ + 7) / 8, x = 0, y = 0;
+  bounds_levels_.push_back({0, 0, s, 0});
+  x = s;
+  while (s > 1) {
+    s = (s + 1) / 2;
+    bounds_levels_.push_back({x, y, s, 0});
+    y += s;
+  }
+  bounds_w_ = bounds_levels_.size() > 1 ? x + bounds_levels_[1].z : x;
+  bounds_h_ = std::max(bounds_levels_[0].z, y);
   GLuint id;
   glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &id);
   bounds_ = gl::Texture(id);
-  glTextureStorage3D(id, levels, GL_RG32F, size_ / 8, size_ / 8, static_cast<GLsizei>(parts_.size()));
-  gl::set_filter_clamped(id, GL_NEAREST_MIPMAP_NEAREST, GL_NEAREST);
-  bounds_levels_ = levels;
+  glTextureStorage3D(id, 1, GL_RG32F, bounds_w_, bounds_h_, static_cast<GLsizei>(parts_.size()));
+  gl::set_filter_clamped(id, GL_NEAREST, GL_NEAREST);
   bounds_program_ = gl::make_program({{GL_COMPUTE_SHADER, {"src/shadowmaps/depth_bounds.comp"}}});
 }
 
@@ -255,14 +268,16 @@ void ShadowMaps::build_depth_bounds() {
   glBindTextureUnit(0, texture_.get());
   glProgramUniform1i(prog, glGetUniformLocation(prog, "u_depth"), 0);
   const GLint level_loc = glGetUniformLocation(prog, "u_level");
+  const GLint from_loc = glGetUniformLocation(prog, "u_from");
   // The depth pass's writes must land before the first level reads them as a texture.
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
-  int s = size_ / 8;
-  for (int k = 0; k < bounds_levels_; ++k, s = std::max(s / 2, 1)) {
-    glProgramUniform1i(prog, level_loc, k);
-    if (k > 0) glBindImageTexture(0, bounds_.get(), k - 1, GL_TRUE, 0, GL_READ_ONLY, GL_RG32F);
-    glBindImageTexture(1, bounds_.get(), k, GL_TRUE, 0, GL_WRITE_ONLY, GL_RG32F);
-    glDispatchCompute(static_cast<GLuint>((s + 7) / 8), static_cast<GLuint>((s + 7) / 8),
+  glBindImageTexture(0, bounds_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_RG32F);
+  for (std::size_t k = 0; k < bounds_levels_.size(); ++k) {
+    const glm::ivec4& l = bounds_levels_[k];
+    const glm::ivec4 from = k > 0 ? bounds_levels_[k - 1] : glm::ivec4(0, 0, size_, 0);
+    glProgramUniform3i(prog, level_loc, l.x, l.y, l.z);
+    glProgramUniform4i(prog, from_loc, from.x, from.y, from.z, k > 0 ? 1 : 0);
+    glDispatchCompute(static_cast<GLuint>((l.z + 7) / 8), static_cast<GLuint>((l.z + 7) / 8),
                       static_cast<GLuint>(parts_.size()));
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
   }

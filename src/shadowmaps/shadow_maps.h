@@ -61,9 +61,12 @@ class ShadowMaps {
   void render(const std::vector<ShadowCaster>& casters, float bias_slope, float bias_constant);
 
   // Asks for the depth-bounds pyramid (depth_bounds.comp), rebuilt after every render():
-  // level 0 covers 8x8 map texels per texel, each level above halves it, down to 1x1.
+  // level 0 covers 8x8 map texels per texel, each level above halves it, down to 1x1, all of
+  // them in level 0 of one texture (depth_bounds_levels says where).
   void enable_depth_bounds();
   GLuint depth_bounds() const { return bounds_.get(); }  // 0 unless enabled
+  // Per pyramid level: x, y of its corner in the texture, its side, 0.
+  const std::vector<glm::ivec4>& depth_bounds_levels() const { return bounds_levels_; }
 
   GLuint texture() const { return texture_.get(); }
   GLuint parts_buffer() const { return ssbo_.get(); }
@@ -87,7 +90,8 @@ class ShadowMaps {
   gl::Program program_;
   gl::Texture bounds_;
   gl::Program bounds_program_;
-  int bounds_levels_ = 0;
+  std::vector<glm::ivec4> bounds_levels_;
+  int bounds_w_ = 0, bounds_h_ = 0;
   void build_depth_bounds();
   void fit(const std::vector<LightPart>& parts, const CasterBounds& casters);
 };

@@ -78,26 +78,29 @@ vec2 fss_depth_gradient(int i, vec3 P, vec3 N, vec2 uv, float ref) {
 
 // The depth-bounds pyramid (src/shadowmaps/depth_bounds.comp), built only for techniques
 // that ask for it: per part, the (min, max) window depth over 8x8 texels at level 0, 16x16 at
-// level 1, and so on.
+// level 1, and so on, every level in level 0 of one texture (a mip atlas).
 uniform sampler2DArray fss_depth_bounds;
-uniform bool fss_use_depth_bounds;  // false: not built, every filter takes its taps
+uniform bool fss_use_depth_bounds;       // false: not built, every filter takes its taps
+uniform ivec4 fss_depth_bounds_level[16];  // per level: x, y of its corner in the atlas, side
+uniform int fss_depth_bounds_levels;
 
 // (min, max) window depth of part i's map over at least the square of half-width `reach`
 // texels around uv: 2x2 tiles of the first level whose tiles are at least 2 * reach wide
 // cover it (the tiles around uv reach half a tile past it either way). Parts of the square
-// outside the map are left out; the caller decides what outside means.
+// outside the map are left out; the caller decides what outside means. The level differs from
+// pixel to pixel, so it is an offset into the atlas, never a texelFetch level.
 vec2 fss_depth_bounds_at(int i, vec2 uv, float reach) {
   float size = float(textureSize(fss_shadow_maps, 0).x);
-  int top = textureQueryLevels(fss_depth_bounds) - 1;
-  int k = clamp(int(ceil(log2(max(2.0 * reach / 8.0, 1.0)))), 0, top);
+  int k = clamp(int(ceil(log2(max(2.0 * reach / 8.0, 1.0)))), 0, fss_depth_bounds_levels - 1);
   float tile = 8.0 * exp2(float(k));
-  ivec2 n = textureSize(fss_depth_bounds, k).xy;
+  ivec4 level = fss_depth_bounds_level[k];
   ivec2 i0 = ivec2(floor(uv * size / tile - 0.5));
   vec2 b = vec2(1.0, 0.0);
   for (int y = 0; y < 2; ++y)
     for (int x = 0; x < 2; ++x) {
-      vec2 t = texelFetch(fss_depth_bounds, ivec3(clamp(i0 + ivec2(x, y), ivec2(0), n - 1), i), k).xy;
-      b = vec2(min(b.x, t.x), max(b.y, t.y));
+      ivec2 t = clamp(i0 + ivec2(x, y), ivec2(0), ivec2(level.z - 1));
+      vec2 d = texelFetch(fss_depth_bounds, ivec3(level.xy + t, i), 0).xy;
+      b = vec2(min(b.x, d.x), max(b.y, d.y));
     }
   return b;
 }
