@@ -494,7 +494,7 @@ TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItL
   }
 }
 
-TEST(ShadowCache, AnObjectsTrianglesLitAtEveryVertexSkipTheTechnique) {
+TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
   test::gl_context();
   for (const char* technique : {"sampled", "fuzzy"}) {
     SCOPED_TRACE(technique);
@@ -537,8 +537,9 @@ TEST(ShadowCache, AnObjectsTrianglesLitAtEveryVertexSkipTheTechnique) {
     EXPECT_GT(lit, n / 10);
     EXPECT_GT(umbra, n / 10);
     EXPECT_GT(penumbra, 50);
-    // A triangle lit at its three vertices but crossed by a shadow thinner than itself is the
-    // shortcut's one error; on this sphere (about 7 mm triangles) there is none to speak of.
+    // A triangle lit (or in umbra) at its three vertices but crossed by a shadow (or a gap)
+    // thinner than itself is the shortcuts' one error; on this sphere (about 7 mm triangles)
+    // there is none to speak of.
     EXPECT_LT(std::sqrt(se / n), 0.01);
   }
 }

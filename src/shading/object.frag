@@ -3,7 +3,7 @@
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
-in float v_cached;
+in vec3 v_cached;  // surface.vert: all three vertices lit (x), in umbra (y); distance (z)
 uniform vec3 u_albedo;   // linear; the base colour factor
 // The base colour texture, an sRGB texture so that sampling returns linear values (glTF 2.0,
 // 3.9.2: albedo = factor * texture). Untextured objects get a 1x1 white texel: exactly 1.0.
@@ -26,14 +26,17 @@ void main() {
   }
   float shadow, visibility, distance;
   // While the maps are reused: a triangle whose three vertices are all lit is taken as lit
-  // without the technique, on the side whose normal the vertices were computed with
-  // (docs/rendering.md, "The shadow kept while the maps are reused"). Not the converse: the
-  // fuzzy technique gives exactly 1 at a few lit vertices of a scanned bunny, and triangles
-  // taken as umbra from them showed as dark patches.
-  if (u_vertex_cached && front && v_cached >= 0.9999) {
+  // without the technique, one whose three are all in umbra as umbra, on the side whose
+  // normal the vertices were computed with (docs/rendering.md, "The shadow kept while the
+  // maps are reused").
+  if (u_vertex_cached && front && v_cached.x >= 0.9999) {
     shadow = 0.0;
     visibility = 1.0;
     distance = 1.0;
+  } else if (u_vertex_cached && front && v_cached.y >= 0.9999) {
+    shadow = 1.0;
+    visibility = 0.0;
+    distance = v_cached.z;  // the vertices' blocker distance, interpolated
   } else if (u_composite_only && direct == vec3(0.0)) {
     // Facing away from every part: no shadow changes this colour.
     shadow = 1.0;
