@@ -257,11 +257,7 @@ TEST(Render, DepthBoundsPyramidChangesNoPixelAtAnyMapSizeNorAVertex) {
     SCOPED_TRACE(map);
     Scene s = sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, "fuzzy", 2.0f);
     s.render.shadow_map_size = map;
-    s.camera.projection = Camera::Projection::Perspective;
-    s.camera.position = {0.9f, 0.6f, 0.9f};
-    s.camera.target = {0.0f, 0.45f, 0.0f};
-    s.camera.up = {0.0f, 1.0f, 0.0f};
-    s.camera.fov_y = 30.0f;
+    test::view_sphere_from_the_side(s);
     Frame on[2], off[2];
     s.render.technique_options.set("depth_bounds", "on");
     Renderer r_on(s);

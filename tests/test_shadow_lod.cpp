@@ -498,15 +498,9 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
   test::gl_context();
   for (const char* technique : {"sampled", "fuzzy"}) {
     SCOPED_TRACE(technique);
-    // The sphere seen from the side: its lit top, its self-shadowed underside and the
-    // terminator's penumbra between them.
     Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
     s.render.shadow_map_size = 512;
-    s.camera.projection = Camera::Projection::Perspective;
-    s.camera.position = {0.9f, 0.6f, 0.9f};
-    s.camera.target = {0.0f, 0.45f, 0.0f};
-    s.camera.up = {0.0f, 1.0f, 0.0f};
-    s.camera.fov_y = 30.0f;
+    test::view_sphere_from_the_side(s);
     s.receiver.enabled = false;  // the objects' pixels alone
     Renderer r(s);
     const Frame direct = r.render();

@@ -144,6 +144,16 @@ inline Scene sphere_over_plane(int size, float height, float radius, float light
   return s;
 }
 
+// sphere_over_plane's sphere seen from the side and a little above (perspective, 30°): its lit
+// top, its self-shadowed underside and the terminator's penumbra between them.
+inline void view_sphere_from_the_side(Scene& s) {
+  s.camera.projection = Camera::Projection::Perspective;
+  s.camera.position = {0.9f, 0.6f, 0.9f};
+  s.camera.target = {0.0f, 0.45f, 0.0f};
+  s.camera.up = {0.0f, 1.0f, 0.0f};
+  s.camera.fov_y = 30.0f;
+}
+
 // World point on the plane y = 0 under pixel (x, y) (top row first) of that camera.
 inline glm::vec3 plane_point(int x, int y, int size, float h = 1.0f) {
   float px = (-1.0f + 2.0f * (x + 0.5f) / size) * h;
