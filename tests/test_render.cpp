@@ -248,8 +248,8 @@ TEST(Render, DepthBoundsPyramidChangesNoPixel) {
 TEST(Render, DepthBoundsPyramidChangesNoPixelAtAnyMapSizeNorAVertex) {
   // The pyramid's levels differ from pixel to pixel and from vertex to vertex; they are
   // offsets into one texture level, so that no fetch depends on a per-invocation mip level
-  // (llvmpipe's vertex stage once read some vertices' bounds from another vertex's level and
-  // the per-vertex shadow cache found umbra at lit vertices). A map side that 8 does not
+  // (llvmpipe once read some invocations' bounds from another invocation's level: umbra at lit
+  // pixels of this side view and at lit vertices of the per-vertex cache). A map side that 8 does not
   // divide (300) has a partial last tile. The second frame reuses the maps: the objects read
   // the per-vertex cache filled with the pyramid's answers.
   test::gl_context();

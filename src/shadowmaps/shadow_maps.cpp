@@ -235,18 +235,30 @@ std::size_t ShadowMaps::bytes() const {
   return b;
 }
 
+namespace {
+// Levels of the pyramid for a map side: ceil(side / 8), then halved (rounding up) to 1.
+constexpr int depth_bounds_level_count(int side) {
+  int n = 1;
+  for (int s = (side + 7) / 8; s > 1; s = (s + 1) / 2) ++n;
+  return n;
+}
+}  // namespace
+static_assert(depth_bounds_level_count(kMaxShadowMapSize) <= ShadowMaps::kMaxDepthBoundsLevels,
+              "visibility.glsl's fss_depth_bounds_level[] must hold every level");
+
 void ShadowMaps::enable_depth_bounds() {
   if (bounds_ || size_ < 8) return;
   // Every level in one texture level (a mip atlas): level 0 at the origin, the levels above it
   // stacked in a column to its right. A lookup then always fetches from texture level 0 at a
-  // per-pixel offset: llvmpipe's vertex stage fetched some vertices' texels from another lane's
-  // mip level when texelFetch's level differed between the vertices of one SIMD batch (the
-  // per-vertex shadow cache found umbra at lit vertices). Sizes round up, so that every map
+  // per-pixel offset: llvmpipe fetched some invocations' texels from another invocation's mip
+  // level when texelFetch's level differed within one SIMD batch, and the early out found
+  // umbra at lit pixels and vertices (docs/rendering.md). Sizes round up, so that every map
   // texel is inside level 0 and every texel of a level inside one of the level above.
   bounds_levels_.clear();
-  int s = (size_ + 7) / 8, x = 0, y = 0;
+  int s = (size_ + 7) / 8;
+  const int x = s;  // the column of the levels above level 0
+  int y = 0;
   bounds_levels_.push_back({0, 0, s, 0});
-  x = s;
   while (s > 1) {
     s = (s + 1) / 2;
     bounds_levels_.push_back({x, y, s, 0});

@@ -67,6 +67,8 @@ class ShadowMaps {
   GLuint depth_bounds() const { return bounds_.get(); }  // 0 unless enabled
   // Per pyramid level: x, y of its corner in the texture, its side, 0.
   const std::vector<glm::ivec4>& depth_bounds_levels() const { return bounds_levels_; }
+  // The most levels a map can have: the size of fss_depth_bounds_level[] in visibility.glsl.
+  static constexpr int kMaxDepthBoundsLevels = 16;
 
   GLuint texture() const { return texture_.get(); }
   GLuint parts_buffer() const { return ssbo_.get(); }

@@ -82,6 +82,7 @@ vec2 fss_depth_gradient(int i, vec3 P, vec3 N, vec2 uv, float ref) {
 uniform sampler2DArray fss_depth_bounds;
 uniform bool fss_use_depth_bounds;       // false: not built, every filter takes its taps
 uniform ivec4 fss_depth_bounds_level[16];  // per level: x, y of its corner in the atlas, side
+                                           // (16: ShadowMaps::kMaxDepthBoundsLevels)
 uniform int fss_depth_bounds_levels;
 
 // (min, max) window depth of part i's map over at least the square of half-width `reach`
