@@ -29,11 +29,12 @@ void main() {
   // without the technique, one whose three are all in umbra as umbra, on the side whose
   // normal the vertices were computed with (docs/rendering.md, "The shadow kept while the
   // maps are reused").
-  if (u_vertex_cached && front && v_cached.x >= 0.9999) {
+  bool cached = u_vertex_cached && front;
+  if (cached && v_cached.x >= 0.9999) {
     shadow = 0.0;
     visibility = 1.0;
     distance = 1.0;
-  } else if (u_vertex_cached && front && v_cached.y >= 0.9999) {
+  } else if (cached && v_cached.y >= 0.9999) {
     shadow = 1.0;
     visibility = 0.0;
     distance = v_cached.z;  // the vertices' blocker distance, interpolated
