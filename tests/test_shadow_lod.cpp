@@ -538,6 +538,102 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
   }
 }
 
+// The objects' shadow kept from earlier frames (shading/shadow_history.h): while the maps are
+// reused and the camera moves, a pixel whose surface point an earlier frame shaded takes that
+// answer; the picture stays the one running the technique everywhere gives.
+// The objects' shadow kept from earlier frames (shading/shadow_history.h): while the maps are
+// reused and the camera moves, a pixel whose surface point an earlier frame shaded takes that
+// answer. A reused answer is the technique's at a point inside the pixel, up to half a pixel
+// off its centre, so it may differ from the centre's by what the shadow changes over that
+// much: the test holds it to what sampling every pixel 0.4 pixels off its centre gives.
+TEST(ShadowCache, AMovingCameraReusesEarlierFramesShadowOnTheObjects) {
+  test::gl_context();
+  const int size = 256;
+  for (const char* technique : {"sampled", "fuzzy"}) {
+    SCOPED_TRACE(technique);
+    Scene s = test::sphere_over_plane(size, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
+    s.render.shadow_map_size = 512;
+    test::view_sphere_from_the_side(s);
+    s.receiver.enabled = false;  // the objects' pixels alone
+    Scene off = s;
+    off.render.shadow_cache = false;
+    Renderer r(s), direct(off), jittered(off);
+    r.render();  // maps rendered: no history
+    EXPECT_EQ(r.stats().history_reused + r.stats().history_computed, 0u);
+    r.render();  // maps reused, the camera still: the first records
+    EXPECT_EQ(r.stats().history_reused, 0u);
+    EXPECT_GT(r.stats().history_computed, 1000u);
+    std::uint64_t reused = 0, computed = 0;
+    double se = 0.0, jitter_se = 0.0;
+    int n = 0;
+    for (int k = 1; k <= 6; ++k) {
+      // An AR view: one to six pixels' move a frame, turning about the sphere.
+      Camera c = s.camera;
+      c.position += glm::vec3(0.004f * k, 0.002f * k, -0.004f * k);
+      r.set_camera(c);
+      direct.set_camera(c);
+      // The same view 0.3 pixels right and up (at the sphere's distance).
+      const glm::vec3 forward = glm::normalize(c.target - c.position);
+      const glm::vec3 right = glm::normalize(glm::cross(forward, c.up));
+      const glm::vec3 up = glm::cross(right, forward);
+      const float pixel = 2.0f * glm::length(c.target - c.position) *
+                          std::tan(glm::radians(0.5f * c.fov_y)) / static_cast<float>(size);
+      Camera cj = c;
+      cj.position += 0.3f * pixel * (right + up);
+      cj.target += 0.3f * pixel * (right + up);
+      jittered.set_camera(cj);
+      const Frame kept = r.render(), truth = direct.render(), off_centre = jittered.render();
+      reused += r.stats().history_reused;
+      computed += r.stats().history_computed;
+      const std::vector<bool> flat_lit = flat_neighbourhood(truth, 0.0f);
+      const std::vector<bool> flat_umbra = flat_neighbourhood(truth, 1.0f);
+      for (int y = 1; y + 1 < size; ++y)
+        for (int x = 1; x + 1 < size; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * size + x;
+          bool inside = true;  // silhouettes move with the jitter: compare the objects' inside
+          for (int d = 0; d < 9; ++d) {
+            const std::size_t j = i + (d / 3 - 1) * size + (d % 3 - 1);
+            inside = inside && truth.mask[j] && off_centre.mask[j] && kept.mask[j];
+          }
+          if (!inside) continue;
+          const double e = kept.shadow[i] - truth.shadow[i];
+          const double ej = off_centre.shadow[i] - truth.shadow[i];
+          se += e * e;
+          jitter_se += ej * ej;
+          ++n;
+          // Away from any penumbra lit stays lit and umbra umbra, to the 0.02 (a map
+          // texel is smaller than a pixel here: a point off the centre may catch a speck of
+          // the terminator's self-shadow that the centres miss).
+          if (flat_lit[i]) ASSERT_LE(kept.shadow[i], 0.02f) << x << "," << y;
+          if (flat_umbra[i]) ASSERT_GE(kept.shadow[i], 0.98f) << x << "," << y;
+        }
+    }
+    const double rmse = std::sqrt(se / n), jitter_rmse = std::sqrt(jitter_se / n);
+    EXPECT_GT(reused, 4 * computed);  // most pixels found their point in an earlier frame
+    // Measured: sampled 0.0094 against 0.0112 off the centres. The fuzzy default's taps turn
+    // with the pixel (per-pixel noise), so a record from another pixel brings other noise as
+    // well, which the off-centre frame, keyed to the same pixels, does not: 0.0124 against
+    // 0.0076.
+    if (std::string(technique) == "sampled")
+      EXPECT_LT(rmse, 1.25 * jitter_rmse + 0.001);
+    else
+      EXPECT_LT(rmse, 2.0 * jitter_rmse + 0.001);
+    // After the lights change every pixel runs the technique again.
+    r.set_lights(s.lights);
+    r.render();
+    EXPECT_EQ(r.stats().history_reused + r.stats().history_computed, 0u);
+    r.render();
+    EXPECT_EQ(r.stats().history_reused, 0u);
+    EXPECT_GT(r.stats().history_computed, 1000u);
+  }
+  // A technique no dearer than reading a record (hard: one lookup) keeps none.
+  Scene s = test::sphere_over_plane(64, 0.5f, 0.25f, 0.8f, 16, "hard", 2.0f);
+  Renderer hard(s);
+  hard.render();
+  hard.render();
+  EXPECT_EQ(hard.stats().history_reused + hard.stats().history_computed, 0u);
+}
+
 TEST(ShadowRegion, SkippingTheLitReceiverChangesNoPixel) {
   test::gl_context();
   for (const char* technique : {"hard", "sampled", "pcf", "pcss", "fuzzy"}) {

@@ -19,6 +19,9 @@ struct Feature {
   // True when the GLSL reads the shadow maps' depth-bounds pyramid (fss_depth_bounds,
   // src/visibility/visibility.glsl); the renderer builds it only for such features.
   bool depth_bounds = false;
+  // Lookups (2x2 gathers) per light part it takes beyond the accumulator's one, at most: what
+  // running it costs (Technique::lookups_per_point).
+  int extra_lookups_per_part = 0;
 };
 
 // Every feature is a number in [0, 1]; a system's variable range is mapped linearly onto it.

@@ -73,6 +73,10 @@ struct RenderStats {
   // (once after each shadow pass whose maps a later frame reused).
   int receiver_cache_w = 0, receiver_cache_h = 0;
   std::uint64_t shadow_cache_fills = 0;
+  // The objects' pixels of the last render() (not draw(), which does not count) that took
+  // their shadow from an earlier frame's record and those that ran the technique, while the
+  // maps are reused (0 and 0 otherwise; pixels the per-vertex cache answered are in neither).
+  std::uint64_t history_reused = 0, history_computed = 0;
   int parts = 0;                      // number of shadow maps (n)
   int shadow_map_size = 0;            // side of each map, texels (after the memory cap)
   // Texels used: the mean over the parts of the fraction of a map that the casters' projected

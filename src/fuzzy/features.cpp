@@ -118,7 +118,7 @@ const std::vector<Feature>& features() {
     total += w;
   }
   return total > 0.0 ? seen / total : 1.0;)",
-       true},
+       true, 2 * 64},  // search and filter, at most 64 taps each
   };
   return registry;
 }

@@ -20,6 +20,7 @@
 #include "fss/lights.h"
 #include "gl/gl_util.h"
 #include "shading/receiver_cache.h"
+#include "shading/shadow_history.h"
 #include "shadowmaps/caster_lod.h"
 #include "shadowmaps/shadow_maps.h"
 #include "shadowmaps/shadow_region.h"
@@ -216,6 +217,7 @@ struct Renderer::Impl {
   bool cache_fitted = false;
   std::vector<gl::Buffer> vertex_shadow;
   bool vertex_cache_valid = false;
+  ShadowHistory history;  // the objects' per-pixel shadow from earlier frames
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
   int photo_w = 0, photo_h = 0;
   gl::VertexArray empty_vao;
@@ -545,6 +547,7 @@ struct Renderer::Impl {
       ++stats.shadow_passes;
       receiver_cache.invalidate();
       vertex_cache_valid = false;
+      history.invalidate();
     }
     // The maps are reused for the first time: keep the technique's output from now on
     // (cache_fitted already says render.shadow_cache).
@@ -668,6 +671,18 @@ struct Renderer::Impl {
     const bool vertex_cached = vertex_cache_valid;  // never filled with the cache off
     glProgramUniform1i(op, glGetUniformLocation(op, "u_vertex_cached"), vertex_cached);
     glProgramUniform1i(op, glGetUniformLocation(op, "u_composite_only"), !offscreen);
+    // Records from earlier frames: only while the maps are reused, as the caches above. A
+    // render() keeps the AOVs and counts; a draw() keeps only what the composite needs.
+    // Only for techniques dearer than a lookup of the records (shadow_history.h).
+    const bool use_history = !fresh_maps && scene.render.shadow_cache && !objects.empty() &&
+                             technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
+    if (use_history) {
+      history.ensure(w, h);
+      history.bind(op, vp, proj, offscreen, offscreen);
+    } else {
+      glProgramUniform1i(op, glGetUniformLocation(op, "u_history"), 0);
+      history.bind_counters();
+    }
     const GLint flip_loc = glGetUniformLocation(op, "u_flip_facing");
     glProgramUniform1i(object_program.get(), glGetUniformLocation(object_program.get(), "u_base_color"),
                        kBaseColorUnit);
@@ -684,7 +699,10 @@ struct Renderer::Impl {
     glDisable(GL_CULL_FACE);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
+    if (use_history) history.swap(vp);
     main_timer.end();
+    stats.history_reused = stats.history_computed = 0;
+    if (use_history && offscreen) history.read_counts(stats.history_reused, stats.history_computed);
   }
 };
 
@@ -884,6 +902,7 @@ void Renderer::set_object_transform(std::size_t object, const glm::mat4& motion)
                                  "affine transform", object));
   bool casts = false;
   s.vertex_cache_valid = false;  // the moved vertices' shadow, and maybe every other one's
+  s.history.invalidate();
   for (std::size_t i = 0; i < s.geometry.items.size(); ++i) {
     if (s.geometry.items[i].object != object) continue;
     s.motion[i] = motion;

@@ -45,7 +45,11 @@ class Fuzzy final : public Technique {
     glsl_ = features_glsl(fis.features());
     if (options_.aov_inputs) glsl_ += "#define FSS_FUZZY_AOV_INPUTS 1\n";
     bool reads_bounds = false;
-    for (std::size_t f : fis.features()) reads_bounds = reads_bounds || features()[f].depth_bounds;
+    extra_lookups_ = 0;
+    for (std::size_t f : fis.features()) {
+      reads_bounds = reads_bounds || features()[f].depth_bounds;
+      extra_lookups_ += features()[f].extra_lookups_per_part;
+    }
     depth_bounds_ = reads_bounds && options_.use_depth_bounds(scene.render.width, scene.render.height,
                                                               scene.render.shadow_map_size);
     std::vector<float> table = fis.bake(size_);
@@ -63,6 +67,7 @@ class Fuzzy final : public Technique {
     gl::set_filter_clamped(t, GL_NEAREST, GL_NEAREST);
   }
   bool needs_depth_bounds() const override { return depth_bounds_; }
+  int lookups_per_point(int parts) const override { return (1 + extra_lookups_) * parts; }
   // Every feature's search and filter is capped at an eighth of the map (features.cpp).
   float filter_reach_texels(int map_size) const override { return kMaxKernelFraction * map_size + 1.0f; }
   // The most parts any one light is split into: what the shipped systems were fitted for.
@@ -89,6 +94,7 @@ class Fuzzy final : public Technique {
   std::string glsl_;
   int size_ = 0;
   bool depth_bounds_ = false;
+  int extra_lookups_ = 0;  // its features' lookups per part beyond the accumulator's
 };
 }  // namespace
 std::unique_ptr<Technique> make_fuzzy_technique(const Parameters& p) { return std::make_unique<Fuzzy>(p); }

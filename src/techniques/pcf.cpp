@@ -44,6 +44,7 @@ class Pcf final : public Technique {
   std::string describe() const override { return fmt::format("pcf (16 taps, {} texels)", radius_); }
   // The kernel's radius plus the bilinear footprint of its taps.
   float filter_reach_texels(int) const override { return radius_ + 1.0f; }
+  int lookups_per_point(int parts) const override { return 16 * parts; }
 
  private:
   float radius_;

@@ -46,6 +46,7 @@ class Pcss final : public Technique {
   }
   // Blocker search and filter are both capped at an eighth of the map (pcss.glsl).
   float filter_reach_texels(int map_size) const override { return kMaxKernelFraction * map_size + 1.0f; }
+  int lookups_per_point(int parts) const override { return (blocker_ + filter_) * parts; }
 
  private:
   std::vector<float> sizes_;

@@ -46,6 +46,10 @@ class Technique {
   // footprint). The renderer skips the technique on receiver points farther than that from
   // every shadow (shadowmaps/shadow_region.h). Negative: unknown, never skipped.
   virtual float filter_reach_texels(int /*map_size*/) const { return -1.0f; }
+  // Shadow-map lookups (2x2 gathers, or one hardware-filtered comparison) it takes per
+  // receiving point with `parts` parts, at most: what running it costs. The renderer keeps
+  // the answers of techniques dearer than reading a kept answer (shading/shadow_history.h).
+  virtual int lookups_per_point(int parts) const { return parts; }
   // Parts from the technique's own parameters, for the stats line ("16 parts").
   virtual std::string describe() const { return name(); }
 };

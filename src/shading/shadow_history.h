@@ -1,0 +1,62 @@
+#pragma once
+// The objects' shadow kept from earlier frames while the maps are reused (render.shadow_cache):
+// a reverse reprojection cache (Nehab, Sander, Lawrence, Tatarchuk and Isidoro 2007,
+// "Accelerating real-time shading with reverse reprojection caching", Graphics Hardware).
+// With the lights and casters still, the technique's answer at a world point does not depend
+// on the camera, so a pixel whose surface point was shaded in an earlier frame can take that
+// answer instead of running the technique again. Each record holds the world point the
+// technique ran at and its answer; a pixel takes a record only if that point lies inside the
+// pixel's own footprint (the same surface, within half a pixel of the centre on screen), so a
+// reused answer is the technique's value at a point the pixel covers, as a jittered sample
+// would be, and records never drift: a record reused is stored again with its own point
+// (docs/rendering.md, "The objects' shadow kept from earlier frames").
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+#include "gl/gl_util.h"
+
+namespace fss {
+
+class ShadowHistory {
+ public:
+  // Image units the object pass reads and writes (object.frag).
+  static constexpr int kReadUnit = 0, kWriteUnit = 1, kReadAuxUnit = 2, kWriteAuxUnit = 3;
+  // What reading the records costs a pixel, in shadow-map lookups: four 16-byte loads, about
+  // the texels of four 2x2 gathers, and a store. A technique taking no more per point (hard:
+  // one; sampled with 4 parts: four) runs instead.
+  static constexpr int kLookupCost = 4;
+  // Atomic counter binding of the reused / recomputed pixel counts.
+  static constexpr int kCounterBinding = 0;
+
+  // Records for a width x height target; a new size drops the old ones.
+  void ensure(int width, int height);
+  // Every record dropped (new maps, a moved object, another technique).
+  void invalidate() { valid_ = false; }
+  // Binds the records written last frame for reading and the others for writing, empties
+  // both first if they were dropped, and sets object.frag's uniforms on `program`. `aux`: the
+  // visibility and distance AOVs are kept too (someone reads them); `count`: count the
+  // pixels that reused a record and those that ran the technique (read back after the pass).
+  void bind(GLuint program, const glm::mat4& view_proj, const glm::mat4& projection, bool aux,
+            bool count);
+  // Binds the counters' buffer (made on first use): object.frag declares them, so every draw
+  // with it needs one bound, history or not.
+  void bind_counters();
+  // After the object pass: this frame's records become the next frame's to read.
+  void swap(const glm::mat4& view_proj);
+  // The counts of the last frame bound with `count` (a read back: the caller waits for it).
+  void read_counts(std::uint64_t& reused, std::uint64_t& computed) const;
+  std::size_t bytes() const { return static_cast<std::size_t>(width_) * height_ * 2 * (16 + 4); }
+
+ private:
+  int width_ = 0, height_ = 0;
+  int read_ = 0;  // index of the records to read
+  bool valid_ = false;
+  bool have_previous_ = false;
+  glm::mat4 previous_view_proj_{1.0f};
+  gl::Texture records_[2];  // RGBA32F: world point (xyz), shadow (w; -1 = no record)
+  gl::Texture aux_[2];      // RG16: visibility, distance
+  gl::Buffer counters_;     // two atomic uints
+};
+
+}  // namespace fss
