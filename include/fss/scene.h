@@ -43,7 +43,8 @@ struct RenderOptions {
   // Keep the technique's output between frames that reuse the shadow maps: on the first such
   // frame the plane receiver's shadow is stored in a texture laid over the region where
   // shadows fall and the objects' per vertex, and from then on the receiver reads its texture
-  // and an object's triangle whose three vertices are all lit (or all in umbra) skips the technique
+  // and an object's triangle whose three vertices are all lit (or all in umbra) skips the technique;
+  // the objects' other pixels take an earlier frame's answer at a point within 0.75 px
   // (docs/rendering.md, "The shadow kept while the maps are reused"). A still, or a frame
   // whose maps were just rendered, always runs the technique on every pixel.
   bool shadow_cache = true;

@@ -73,8 +73,8 @@ void add_eval_command(CLI::App& app) {
                               "for the GPU techniques")
                   ->check(CLI::Range(0.0f, 8.0f));
   cmd->add_flag("--reused", opt->reused,
-                "score the frame after a camera-only change (maps reused, shadow cache read) "
-                "instead of the first");
+                "score a frame after camera-only changes (maps reused, shadow caches read: the "
+                "camera pans onto the view over three frames) instead of the first");
   cmd->add_flag("--no-plots", [opt](std::int64_t) { opt->plots = false; }, "skip the gnuplot plots");
   auto video = std::make_shared<std::string>(), truth = std::make_shared<std::string>(),
        intrinsics = std::make_shared<std::string>();

@@ -90,6 +90,25 @@ bool get(std::istream& in, std::vector<T>& v, std::size_t n) {
   return static_cast<bool>(in.read(reinterpret_cast<char*>(v.data()), n * sizeof(T)));
 }
 
+// The camera moved sideways by `pixels` of an image `height` pixels high (at the target's
+// distance for a perspective camera): an AR view panning onto the scored one.
+Camera panned(const Camera& c, float pixels, int height) {
+  Camera out = c;
+  if (c.intrinsics) {
+    out.intrinsics->z += pixels;  // the principal point: the picture moves by that much
+    return out;
+  }
+  const glm::vec3 forward = glm::normalize(c.target - c.position);
+  const glm::vec3 right = glm::normalize(glm::cross(forward, c.up));
+  const float pixel = c.projection == Camera::Projection::Perspective
+                          ? 2.0f * glm::length(c.target - c.position) *
+                                std::tan(glm::radians(0.5f * c.fov_y)) / static_cast<float>(height)
+                          : 2.0f * c.half_height / static_cast<float>(height);
+  out.position += pixels * pixel * right;
+  out.target += pixels * pixel * right;
+  return out;
+}
+
 }  // namespace
 
 void write_frame(const fs::path& path, const Frame& f, const std::string& key) {
@@ -386,8 +405,16 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
         ms.push_back(shadow_ms.back() + main_ms.back());
       }
       if (opt.reused) {
-        // The same camera again: the maps stay, the shadow cache is filled and read.
-        renderer.set_camera(renderer.scene().camera);
+        // Camera-only changes: the maps stay, the shadow caches are filled on the first and
+        // read from then on. The camera pans onto the scored view over three frames (3.3, 2.2
+        // and 1.1 pixels off, then on it), so that the objects' pixels may take their shadow
+        // from earlier frames' records (docs/rendering.md).
+        const Camera scored = renderer.scene().camera;
+        for (float off : {3.3f, 2.2f, 1.1f}) {
+          renderer.set_camera(panned(scored, off, renderer.scene().render.height));
+          renderer.render();
+        }
+        renderer.set_camera(scored);
         frame = renderer.render();
       }
       EvalRow row;

@@ -41,6 +41,15 @@ layout(binding = 0, offset = 4) uniform atomic_uint fss_history_computed;
 // and since the nearest is taken, the error against the centres' values barely moves
 // (docs/rendering.md, "The objects' shadow kept from earlier frames").
 const float kHistoryReach = 0.75;
+// And only where the shadow is smooth at the pixel's scale: all four records hold a point of
+// this surface and their answers span at most kHistorySpread. Where the shadow changes faster
+// than that from pixel to pixel (small objects, sharp self-shadows, silhouettes), a point
+// three quarters of a pixel off is another answer, and the technique runs: on the mesh suite
+// (320x240) taking the nearest record alone raised the elephant's object penumbra RMSE from
+// 0.106 to 0.163 (sampled), with these two conditions it stays at 0.106. 0.2 sits above the
+// fuzzy default's per-pixel tap noise (0.05 turned most of a moving bunny's pixels back to the
+// technique).
+const float kHistorySpread = 0.2;
 bool fss_history_find(vec3 P, vec3 N, out ivec2 found, out vec4 record) {
   vec4 q = u_history_view_proj * vec4(P, 1.0);
   if (q.w <= 0.0) return false;
@@ -51,23 +60,26 @@ bool fss_history_find(vec3 P, vec3 N, out ivec2 found, out vec4 record) {
   float slab = kHistoryReach * u_history_pixel * w;  // off the tangent plane, world units
   float best = kHistoryReach;
   bool any_found = false;
+  float lo = 2.0, hi = -1.0;  // the span of the records' answers
   for (int k = 0; k < 4; ++k) {
     ivec2 c = base + ivec2(k & 1, k >> 1);
-    if (any(lessThan(c, ivec2(0))) || any(greaterThanEqual(c, size))) continue;
+    if (any(lessThan(c, ivec2(0))) || any(greaterThanEqual(c, size))) return false;
     vec4 r = imageLoad(u_history_in, c);
-    if (r.w < 0.0) continue;
+    if (r.w < 0.0 || abs(dot(r.xyz - P, N)) > slab) return false;  // none, or another surface
+    lo = min(lo, r.w);
+    hi = max(hi, r.w);
     vec4 o = u_view_proj * vec4(r.xyz, 1.0);
-    if (o.w <= 0.0) continue;
+    if (o.w <= 0.0) return false;
     vec2 off = abs((o.xy / o.w * 0.5 + 0.5) * vec2(size) - gl_FragCoord.xy);
     float d = max(off.x, off.y);
-    if (d <= best && abs(dot(r.xyz - P, N)) <= slab) {
+    if (d <= best) {
       best = d;
       found = c;
       record = r;
       any_found = true;
     }
   }
-  return any_found;
+  return any_found && hi - lo <= kHistorySpread;
 }
 
 layout(location = 0) out vec4 o_color;

@@ -218,6 +218,7 @@ struct Renderer::Impl {
   std::vector<gl::Buffer> vertex_shadow;
   bool vertex_cache_valid = false;
   ShadowHistory history;  // the objects' per-pixel shadow from earlier frames
+  bool history_counted = false;
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
   int photo_w = 0, photo_h = 0;
   gl::VertexArray empty_vao;
@@ -702,7 +703,7 @@ struct Renderer::Impl {
     if (use_history) history.swap(vp);
     main_timer.end();
     stats.history_reused = stats.history_computed = 0;
-    if (use_history && offscreen) history.read_counts(stats.history_reused, stats.history_computed);
+    history_counted = use_history && offscreen;  // read after render()'s read-back: no extra wait
   }
 };
 
@@ -814,6 +815,7 @@ Frame Renderer::render() {
       f.mask[di] = cover > 0.5f ? 1 : 0;
     }
   }
+  if (s.history_counted) s.history.read_counts(s.stats.history_reused, s.stats.history_computed);
   s.stats.gpu.shadow_ms = s.shadow_timer.last_ms(true);
   s.stats.gpu.main_ms = s.main_timer.last_ms(true);
   s.stats.gpu.shadow_cache_ms = s.cache_timer.last_ms(true);
