@@ -99,6 +99,37 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
         worst = std::max(worst, std::abs(a - b));
       }
   EXPECT_LE(worst, 1);
+
+  // With the shadow cache on and the camera moving, draw() reads and writes the objects'
+  // records through image units 0-3 and counts through atomic counter binding 0: the caller's
+  // bindings there come back too.
+  s.render.shadow_cache = true;
+  Renderer moving(s);
+  GLuint own_image, own_counter;
+  glCreateTextures(GL_TEXTURE_2D, 1, &own_image);
+  glTextureStorage2D(own_image, 1, GL_R32UI, 4, 4);
+  glBindImageTexture(2, own_image, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+  glCreateBuffers(1, &own_counter);
+  glNamedBufferStorage(own_counter, 16, nullptr, 0);
+  glBindBufferBase(GL_ATOMIC_COUNTER_BUFFER, 0, own_counter);
+  for (int k = 0; k < 3; ++k) {
+    Camera c = s.camera;
+    c.position.x += 0.01f * k;
+    moving.set_camera(c);
+    moving.draw(t.fbo, size, size, true);
+  }
+  GLint image = 0, access = 0, format = 0, counter = 0;
+  glGetIntegeri_v(GL_IMAGE_BINDING_NAME, 2, &image);
+  glGetIntegeri_v(GL_IMAGE_BINDING_ACCESS, 2, &access);
+  glGetIntegeri_v(GL_IMAGE_BINDING_FORMAT, 2, &format);
+  glGetIntegeri_v(GL_ATOMIC_COUNTER_BUFFER_BINDING, 0, &counter);
+  EXPECT_EQ(static_cast<GLuint>(image), own_image);
+  EXPECT_EQ(access, GL_READ_WRITE);
+  EXPECT_EQ(format, GL_R32UI);
+  EXPECT_EQ(static_cast<GLuint>(counter), own_counter);
+  EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
+  glDeleteTextures(1, &own_image);
+  glDeleteBuffers(1, &own_counter);
   glDeleteVertexArrays(1, &vao);
 }
 

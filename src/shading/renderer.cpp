@@ -108,6 +108,11 @@ struct StateGuard {
   static constexpr int kUnits[4] = {0, 1, kBaseColorUnit, kReceiverCacheUnit};  // fss's units
   GLint fbo = 0, read_fbo = 0, program = 0, vao = 0, viewport[4] = {0, 0, 0, 0}, active = 0;
   GLint ssbo = 0, ssbo0 = 0, ssbo1 = 0, depth_func = GL_LESS, cull_mode = GL_BACK;
+  // The shadow history's image units and atomic counter binding (shading/shadow_history.h).
+  struct ImageUnit {
+    GLint name = 0, level = 0, layered = 0, layer = 0, access = GL_READ_ONLY, format = GL_R32F;
+  } images[4];
+  GLint atomic = 0, atomic0 = 0;
   GLint tex2d[4] = {0, 0, 0, 0}, tex_array[4] = {0, 0, 0, 0};
   GLint blend_src_rgb = GL_ONE, blend_dst_rgb = GL_ZERO, blend_src_a = GL_ONE, blend_dst_a = GL_ZERO;
   GLfloat offset_factor = 0.0f, offset_units = 0.0f;
@@ -130,6 +135,17 @@ struct StateGuard {
     glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &ssbo);
     glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, 0, &ssbo0);
     glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, 1, &ssbo1);
+    for (GLuint u = 0; u < 4; ++u) {
+      ImageUnit& i = images[u];
+      glGetIntegeri_v(GL_IMAGE_BINDING_NAME, u, &i.name);
+      glGetIntegeri_v(GL_IMAGE_BINDING_LEVEL, u, &i.level);
+      glGetIntegeri_v(GL_IMAGE_BINDING_LAYERED, u, &i.layered);
+      glGetIntegeri_v(GL_IMAGE_BINDING_LAYER, u, &i.layer);
+      glGetIntegeri_v(GL_IMAGE_BINDING_ACCESS, u, &i.access);
+      glGetIntegeri_v(GL_IMAGE_BINDING_FORMAT, u, &i.format);
+    }
+    glGetIntegerv(GL_ATOMIC_COUNTER_BUFFER_BINDING, &atomic);
+    glGetIntegeri_v(GL_ATOMIC_COUNTER_BUFFER_BINDING, 0, &atomic0);
     glGetIntegerv(GL_DEPTH_FUNC, &depth_func);
     glGetIntegerv(GL_CULL_FACE_MODE, &cull_mode);
     glGetBooleanv(GL_DEPTH_WRITEMASK, &depth_mask);
@@ -160,6 +176,12 @@ struct StateGuard {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ssbo0);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, ssbo1);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, ssbo);
+    for (GLuint u = 0; u < 4; ++u) {
+      const ImageUnit& i = images[u];
+      glBindImageTexture(u, i.name, i.level, i.layered ? GL_TRUE : GL_FALSE, i.layer, i.access, i.format);
+    }
+    glBindBufferBase(GL_ATOMIC_COUNTER_BUFFER, 0, atomic0);
+    glBindBuffer(GL_ATOMIC_COUNTER_BUFFER, atomic);
     glDepthFunc(depth_func);
     glCullFace(cull_mode);
     glDepthMask(depth_mask);
