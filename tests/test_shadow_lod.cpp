@@ -634,6 +634,54 @@ TEST(ShadowCache, AMovingCameraReusesEarlierFramesShadowOnTheObjects) {
   EXPECT_EQ(hard.stats().history_reused + hard.stats().history_computed, 0u);
 }
 
+// A receiver without its texture cache (a depth receiver; here the plane with the shadow
+// region off, which turns the texture off too) takes earlier frames' answers the same way.
+TEST(ShadowCache, AReceiverWithoutItsTextureReusesEarlierFramesShadow) {
+  test::gl_context();
+  ::setenv("FSS_NO_REGION_CULL", "1", 1);
+  for (const char* technique : {"sampled", "fuzzy"}) {
+    SCOPED_TRACE(technique);
+    Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
+    s.render.shadow_map_size = 512;
+    Scene off = s;
+    off.render.shadow_cache = false;
+    Scene objects_only = off;  // its mask tells the objects' pixels from the receiver's
+    objects_only.receiver.enabled = false;
+    Renderer r(s), direct(off), objects(objects_only);
+    r.render();
+    r.render();  // the first records
+    EXPECT_EQ(r.stats().receiver_cache_w, 0);  // no texture: the records serve the receiver
+    std::uint64_t reused = 0, computed = 0;
+    double se = 0.0;
+    int n = 0;
+    for (int k = 1; k <= 4; ++k) {
+      Camera c = s.camera;
+      c.position += glm::vec3(0.01f * k, 0.0f, 0.007f * k);
+      c.target += glm::vec3(0.01f * k, 0.0f, 0.007f * k);
+      r.set_camera(c);
+      direct.set_camera(c);
+      objects.set_camera(c);
+      const Frame kept = r.render(), truth = direct.render(), object = objects.render();
+      reused += r.stats().history_reused;
+      computed += r.stats().history_computed;
+      const std::vector<bool> flat_lit = flat_neighbourhood(truth, 0.0f);
+      const std::vector<bool> flat_umbra = flat_neighbourhood(truth, 1.0f);
+      for (std::size_t i = 0; i < truth.shadow.size(); ++i) {
+        if (!truth.mask[i] || object.mask[i]) continue;  // the receiver's pixels
+        const double e = kept.shadow[i] - truth.shadow[i];
+        se += e * e;
+        ++n;
+        if (flat_lit[i]) ASSERT_LE(kept.shadow[i], 0.02f) << i;
+        if (flat_umbra[i]) ASSERT_GE(kept.shadow[i], 0.98f) << i;
+      }
+    }
+    ASSERT_GT(n, 1000);
+    EXPECT_GT(reused, 4 * computed);
+    EXPECT_LT(std::sqrt(se / n), 0.01);
+  }
+  ::unsetenv("FSS_NO_REGION_CULL");
+}
+
 TEST(ShadowRegion, SkippingTheLitReceiverChangesNoPixel) {
   test::gl_context();
   for (const char* technique : {"hard", "sampled", "pcf", "pcss", "fuzzy"}) {

@@ -1,6 +1,9 @@
 // The shadow catcher: the real surface is never drawn; its shadow darkens the photograph.
 // Blending multiplies this colour into the photo, in linear space (sRGB framebuffer):
 // photo * (1 - (1 - ambient) * shadow).
+// The history's image stores must come from the visible receiver only (the objects' depth
+// pre-pass is in the buffer), and the shader writes no depth: the test may run first.
+layout(early_fragment_tests) in;
 in vec3 v_world;
 in vec3 v_normal;
 uniform float u_ambient;
@@ -33,6 +36,9 @@ void main() {
     shadow = c.x;
     visibility = c.y;
     distance = c.z;
+  } else if (!lit && u_history) {
+    // No texture cache (a depth receiver): earlier frames' answers (shadow_history.glsl).
+    fss_history_technique(v_world, N, shadow, visibility, distance);
   } else if (!lit) {
     fss_technique(v_world, N, shadow, visibility, distance);
   }

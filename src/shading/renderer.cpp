@@ -355,7 +355,8 @@ struct Renderer::Impl {
   }
 
   // The shared GLSL, the technique's and then `main`: every stage that runs the technique.
-  std::vector<gl::ShaderSource> with_technique(const char* main) const {
+  // `history`: the stage keeps the technique's answers between frames (shadow_history.glsl).
+  std::vector<gl::ShaderSource> with_technique(const char* main, bool history = false) const {
     std::vector<gl::ShaderSource> files = {
         "src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl",
         {"the techniques' widest kernel (techniques/technique.h)",
@@ -363,15 +364,16 @@ struct Renderer::Impl {
     if (std::string g = technique->generated_glsl(); !g.empty())
       files.emplace_back(technique->name() + " technique's generated GLSL", std::move(g));
     for (auto& f : technique->shader_files()) files.push_back(f);
+    if (history) files.push_back("src/shading/shadow_history.glsl");
     files.push_back(main);
     return files;
   }
 
   void build_programs() {
     receiver_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}});
+                                         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag", true)}});
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                       {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}});
+                                       {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag", true)}});
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
     depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
@@ -625,6 +627,18 @@ struct Renderer::Impl {
         glDrawArrays(GL_TRIANGLES, 0, 3);
       }
     }
+    // Records from earlier frames (shadow_history.h): only while the maps are reused, as the
+    // caches above, and for a technique dearer than a lookup of them. The objects use them,
+    // and the receiver when its texture cache does not answer (a depth receiver). A render()
+    // keeps the AOVs and counts; a draw() keeps only what the composite needs.
+    const bool use_history = !fresh_maps && scene.render.shadow_cache && !objects.empty() &&
+                             technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
+    if (use_history) {
+      history.ensure(w, h);
+      history.begin(offscreen);
+    } else {
+      history.bind_counters();  // the programs declare them
+    }
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
@@ -674,6 +688,7 @@ struct Renderer::Impl {
                          region.hi.x, region.hi.y);
       const bool cached = receiver_cache.valid();  // never filled unless fitted
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
+      history.set_uniforms(rp, vp, proj, use_history && !cached, offscreen, offscreen);
       // Its own unit even when unused: a sampler left on unit 0 (the shadow maps' array, another
       // sampler type) makes the draw invalid.
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cache"), kReceiverCacheUnit);
@@ -694,18 +709,7 @@ struct Renderer::Impl {
     const bool vertex_cached = vertex_cache_valid;  // never filled with the cache off
     glProgramUniform1i(op, glGetUniformLocation(op, "u_vertex_cached"), vertex_cached);
     glProgramUniform1i(op, glGetUniformLocation(op, "u_composite_only"), !offscreen);
-    // Records from earlier frames: only while the maps are reused, as the caches above. A
-    // render() keeps the AOVs and counts; a draw() keeps only what the composite needs.
-    // Only for techniques dearer than a lookup of the records (shadow_history.h).
-    const bool use_history = !fresh_maps && scene.render.shadow_cache && !objects.empty() &&
-                             technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
-    if (use_history) {
-      history.ensure(w, h);
-      history.bind(op, vp, proj, offscreen, offscreen);
-    } else {
-      glProgramUniform1i(op, glGetUniformLocation(op, "u_history"), 0);
-      history.bind_counters();
-    }
+    history.set_uniforms(op, vp, proj, use_history, offscreen, offscreen);
     const GLint flip_loc = glGetUniformLocation(op, "u_flip_facing");
     glProgramUniform1i(object_program.get(), glGetUniformLocation(object_program.get(), "u_base_color"),
                        kBaseColorUnit);

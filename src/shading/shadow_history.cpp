@@ -37,8 +37,7 @@ void ShadowHistory::bind_counters() {
   glBindBufferBase(GL_ATOMIC_COUNTER_BUFFER, kCounterBinding, counters_.get());
 }
 
-void ShadowHistory::bind(GLuint program, const glm::mat4& view_proj, const glm::mat4& projection,
-                         bool aux, bool count) {
+void ShadowHistory::begin(bool count) {
   if (!valid_) {
     // w = -1 marks "no record"; the point is never looked at then.
     const float empty[4] = {0.0f, 0.0f, 0.0f, -1.0f};
@@ -51,6 +50,17 @@ void ShadowHistory::bind(GLuint program, const glm::mat4& view_proj, const glm::
   glBindImageTexture(kWriteUnit, records_[write].get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   glBindImageTexture(kReadAuxUnit, aux_[read_].get(), 0, GL_FALSE, 0, GL_READ_ONLY, GL_RG16);
   glBindImageTexture(kWriteAuxUnit, aux_[write].get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RG16);
+  bind_counters();
+  if (count) {
+    const GLuint zero[2] = {0, 0};
+    glNamedBufferSubData(counters_.get(), 0, sizeof(zero), zero);
+  }
+}
+
+void ShadowHistory::set_uniforms(GLuint program, const glm::mat4& view_proj,
+                                 const glm::mat4& projection, bool on, bool aux, bool count) const {
+  glProgramUniform1i(program, glGetUniformLocation(program, "u_history"), on);
+  if (!on) return;
   // Where last frame's camera saw a point: records are looked up there. Before any frame
   // (have_previous_ false) every record is empty, so any matrix would do.
   const glm::mat4& previous = have_previous_ ? previous_view_proj_ : view_proj;
@@ -60,14 +70,8 @@ void ShadowHistory::bind(GLuint program, const glm::mat4& view_proj, const glm::
   // camera (clip w = view depth) and for an orthographic one (clip w = 1).
   glProgramUniform1f(program, glGetUniformLocation(program, "u_history_pixel"),
                      2.0f / (projection[1][1] * static_cast<float>(height_)));
-  glProgramUniform1i(program, glGetUniformLocation(program, "u_history"), 1);
   glProgramUniform1i(program, glGetUniformLocation(program, "u_history_aux"), aux);
   glProgramUniform1i(program, glGetUniformLocation(program, "u_history_count"), count);
-  bind_counters();
-  if (count) {
-    const GLuint zero[2] = {0, 0};
-    glNamedBufferSubData(counters_.get(), 0, sizeof(zero), zero);
-  }
 }
 
 void ShadowHistory::swap(const glm::mat4& view_proj) {

@@ -34,11 +34,13 @@ class ShadowHistory {
   // Every record dropped (new maps, a moved object, another technique).
   void invalidate() { valid_ = false; }
   // Binds the records written last frame for reading and the others for writing, empties
-  // both first if they were dropped, and sets object.frag's uniforms on `program`. `aux`: the
-  // visibility and distance AOVs are kept too (someone reads them); `count`: count the
-  // pixels that reused a record and those that ran the technique (read back after the pass).
-  void bind(GLuint program, const glm::mat4& view_proj, const glm::mat4& projection, bool aux,
-            bool count);
+  // both first if they were dropped, and zeroes the counters with `count` (count the pixels
+  // that reused a record and those that ran the technique; read back after the frame).
+  void begin(bool count);
+  // The uniforms of shadow_history.glsl on `program`: `on` whether this pass uses the records,
+  // `aux` whether the visibility and distance AOVs are kept too (someone reads them).
+  void set_uniforms(GLuint program, const glm::mat4& view_proj, const glm::mat4& projection,
+                    bool on, bool aux, bool count) const;
   // Binds the counters' buffer (made on first use): object.frag declares them, so every draw
   // with it needs one bound, history or not.
   void bind_counters();
