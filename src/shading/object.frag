@@ -47,10 +47,15 @@ void main() {
     visibility = 0.0;
     distance = 0.0;
   } else {
-    if (u_history && front)
-      fss_history_technique(v_world, N, shadow, visibility, distance);
-    else
+    // Earlier frames' answer where one fits (shadow_history.glsl), else the technique.
+    bool keep = u_history && front;
+    vec4 record;
+    bool reused = keep && fss_history_reuse(v_world, N, record, shadow, visibility, distance);
+    if (!reused) {
       fss_technique(v_world, N, shadow, visibility, distance);
+      record = vec4(v_world, shadow);
+    }
+    if (keep) fss_history_keep(record, visibility, distance, !reused);
   }
   vec3 albedo = u_albedo * texture(u_base_color, v_uv).rgb;
   // Alpha 0: nothing of the background shows through an object (Frame::transmittance).

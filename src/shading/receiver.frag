@@ -1,9 +1,12 @@
 // The shadow catcher: the real surface is never drawn; its shadow darkens the photograph.
 // Blending multiplies this colour into the photo, in linear space (sRGB framebuffer):
 // photo * (1 - (1 - ambient) * shadow).
-// The history's image stores must come from the visible receiver only (the objects' depth
-// pre-pass is in the buffer), and the shader writes no depth: the test may run first.
+#ifdef FSS_RECEIVER_HISTORY
+// With the shadow history (a receiver without its texture cache, shadow_history.glsl): its
+// image stores must come from the visible receiver only (the objects' depth pre-pass is in the
+// buffer), and the shader writes no depth, so the test may run first.
 layout(early_fragment_tests) in;
+#endif
 in vec3 v_world;
 in vec3 v_normal;
 uniform float u_ambient;
@@ -36,11 +39,20 @@ void main() {
     shadow = c.x;
     visibility = c.y;
     distance = c.z;
-  } else if (!lit && u_history) {
-    // No texture cache (a depth receiver): earlier frames' answers (shadow_history.glsl).
-    fss_history_technique(v_world, N, shadow, visibility, distance);
   } else if (!lit) {
+#ifdef FSS_RECEIVER_HISTORY
+    // No texture cache (a depth receiver): earlier frames' answer where one fits
+    // (shadow_history.glsl), else the technique.
+    vec4 record;
+    bool reused = u_history && fss_history_reuse(v_world, N, record, shadow, visibility, distance);
+    if (!reused) {
+      fss_technique(v_world, N, shadow, visibility, distance);
+      record = vec4(v_world, shadow);
+    }
+    if (u_history) fss_history_keep(record, visibility, distance, !reused);
+#else
     fss_technique(v_world, N, shadow, visibility, distance);
+#endif
   }
   if (u_fade > 0.0) {
     vec3 r = v_world - u_rect_center;

@@ -231,6 +231,11 @@ struct Renderer::Impl {
   std::vector<std::shared_ptr<const CasterLod>> caster_lod_sources;
   gl::GpuMesh receiver;
   gl::Program receiver_program, object_program, background_program, depth_program;
+  // The receiver with the shadow history (shadow_history.glsl), compiled when first needed: a
+  // receiver without its texture cache (a depth receiver). The plain one declares no images
+  // nor counters: with them llvmpipe took 1.6x longer over a reused fuzzy frame (Elephant 146
+  // against 92 ms), though the history's branch never ran.
+  gl::Program receiver_history_program;
   // The technique's output kept while the maps are reused (render.shadow_cache): filled on
   // the first frame that reuses them, read from then on until the maps are redrawn. The
   // receiver's over its shadow region, the objects' per vertex (one vec4 a vertex each).
@@ -371,7 +376,8 @@ struct Renderer::Impl {
 
   void build_programs() {
     receiver_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag", true)}});
+                                         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}});
+    receiver_history_program = gl::Program();
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                        {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag", true)}});
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
@@ -665,8 +671,15 @@ struct Renderer::Impl {
       glEnablei(GL_BLEND, 0);
       glBlendFunci(0, GL_DST_COLOR, GL_ZERO);
       glDisablei(GL_BLEND, 1);
-      bind_shadowing(receiver_program.get(), vp);
-      const GLuint rp = receiver_program.get();
+      const bool cached = receiver_cache.valid();  // never filled unless fitted
+      const bool receiver_history = use_history && !cached;
+      if (receiver_history && !receiver_history_program)
+        receiver_history_program = gl::make_program(
+            {{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
+             {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag", true)}},
+            "#define FSS_RECEIVER_HISTORY 1\n");
+      const GLuint rp = receiver_history ? receiver_history_program.get() : receiver_program.get();
+      bind_shadowing(rp, vp);
       set_model(rp, motion.size());  // the receiver never moves: identity
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_region_cull"), region_cull);
       {
@@ -686,9 +699,8 @@ struct Renderer::Impl {
       glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_v"), 1, glm::value_ptr(region.v));
       glProgramUniform4f(rp, glGetUniformLocation(rp, "u_region"), region.lo.x, region.lo.y,
                          region.hi.x, region.hi.y);
-      const bool cached = receiver_cache.valid();  // never filled unless fitted
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
-      history.set_uniforms(rp, vp, proj, use_history && !cached, offscreen, offscreen);
+      if (receiver_history) history.set_uniforms(rp, vp, proj, true, offscreen, offscreen);
       // Its own unit even when unused: a sampler left on unit 0 (the shadow maps' array, another
       // sampler type) makes the draw invalid.
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cache"), kReceiverCacheUnit);

@@ -67,23 +67,31 @@ bool fss_history_find(vec3 P, vec3 N, out ivec2 found, out vec4 record) {
 }
 
 
-// The technique's answer at P (normal N) on this fragment, from a record when one fits, else
-// run; either way the record is kept for the next frame with the point it was computed at.
-void fss_history_technique(vec3 P, vec3 N, out float shadow, out float visibility,
-                           out float distance) {
+// Callers run the technique at one place only (with a second inlined copy in the object pass
+// llvmpipe took the Elephant's reused fuzzy frame from 106 to 146 ms):
+//   vec4 record;
+//   if (!fss_history_reuse(P, N, record, shadow, visibility, distance)) {
+//     fss_technique(P, N, shadow, visibility, distance);
+//     record = vec4(P, shadow);
+//   }
+//   fss_history_keep(record, visibility, distance, computed);
+// True with the answer of a record that fits (and the record, to keep again).
+bool fss_history_reuse(vec3 P, vec3 N, out vec4 record, out float shadow, out float visibility,
+                       out float distance) {
   ivec2 at;
-  vec4 record;
-  if (fss_history_find(P, N, at, record)) {
-    shadow = record.w;
-    vec2 aux = u_history_aux ? imageLoad(u_history_aux_in, at).xy : vec2(1.0 - shadow, 1.0);
-    visibility = aux.x;
-    distance = aux.y;
-    if (u_history_count) atomicCounterIncrement(fss_history_reused);
-  } else {
-    fss_technique(P, N, shadow, visibility, distance);
-    record = vec4(P, shadow);
-    if (u_history_count) atomicCounterIncrement(fss_history_computed);
-  }
+  if (!fss_history_find(P, N, at, record)) return false;
+  shadow = record.w;
+  vec2 aux = u_history_aux ? imageLoad(u_history_aux_in, at).xy : vec2(1.0 - shadow, 1.0);
+  visibility = aux.x;
+  distance = aux.y;
+  if (u_history_count) atomicCounterIncrement(fss_history_reused);
+  return true;
+}
+
+// Keeps the record for the next frame with the point it was computed at, reused or not
+// (`computed`: the technique ran for it on this fragment).
+void fss_history_keep(vec4 record, float visibility, float distance, bool computed) {
+  if (computed && u_history_count) atomicCounterIncrement(fss_history_computed);
   ivec2 pixel = ivec2(gl_FragCoord.xy);
   imageStore(u_history_out, pixel, record);
   if (u_history_aux) imageStore(u_history_aux_out, pixel, vec4(visibility, distance, 0.0, 0.0));
