@@ -1,8 +1,11 @@
 // Virtual objects: Lambert over the light parts plus ambient, darkened by the technique's
 // shadow (cast by other objects and by themselves).
-// The history's image stores must come from the visible surface only (the depth pre-pass and
-// GL_EQUAL), and the shader writes no depth: the test may run first.
+#ifdef FSS_OBJECT_HISTORY
+// With the shadow history (while the maps are reused, shadow_history.glsl): its image stores
+// must come from the visible surface only (the depth pre-pass and GL_EQUAL), and the shader
+// writes no depth, so the test may run first.
 layout(early_fragment_tests) in;
+#endif
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
@@ -47,6 +50,7 @@ void main() {
     visibility = 0.0;
     distance = 0.0;
   } else {
+#ifdef FSS_OBJECT_HISTORY
     // Earlier frames' answer where one fits (shadow_history.glsl), else the technique.
     bool keep = u_history && front;
     vec4 record;
@@ -56,6 +60,9 @@ void main() {
       record = vec4(v_world, shadow);
     }
     if (keep) fss_history_keep(record, visibility, distance, !reused);
+#else
+    fss_technique(v_world, N, shadow, visibility, distance);
+#endif
   }
   vec3 albedo = u_albedo * texture(u_base_color, v_uv).rgb;
   // Alpha 0: nothing of the background shows through an object (Frame::transmittance).

@@ -236,6 +236,9 @@ struct Renderer::Impl {
   // nor counters: with them llvmpipe took 1.6x longer over a reused fuzzy frame (Elephant 146
   // against 92 ms), though the history's branch never ran.
   gl::Program receiver_history_program;
+  // The same for the objects: with the history only while the maps are reused, so that a frame
+  // whose maps were just drawn (the paper's frame) runs the shader it always ran.
+  gl::Program object_history_program;
   // The technique's output kept while the maps are reused (render.shadow_cache): filled on
   // the first frame that reuses them, read from then on until the maps are redrawn. The
   // receiver's over its shadow region, the objects' per vertex (one vec4 a vertex each).
@@ -379,7 +382,8 @@ struct Renderer::Impl {
                                          {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}});
     receiver_history_program = gl::Program();
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                       {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag", true)}});
+                                       {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}});
+    object_history_program = gl::Program();
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
     depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
@@ -642,8 +646,6 @@ struct Renderer::Impl {
     if (use_history) {
       history.ensure(w, h);
       history.begin(offscreen);
-    } else {
-      history.bind_counters();  // the programs declare them
     }
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -715,18 +717,23 @@ struct Renderer::Impl {
     glDisable(GL_BLEND);
     glDepthFunc(GL_EQUAL);
     glDepthMask(GL_FALSE);
-    bind_shadowing(object_program.get(), vp);
-    const GLuint op = object_program.get();
+    if (use_history && !object_history_program)
+      object_history_program = gl::make_program(
+          {{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
+           {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag", true)}},
+          "#define FSS_OBJECT_HISTORY 1\n");
+    const GLuint op = use_history ? object_history_program.get() : object_program.get();
+    bind_shadowing(op, vp);
     GLint albedo_loc = glGetUniformLocation(op, "u_albedo");
     const bool vertex_cached = vertex_cache_valid;  // never filled with the cache off
     glProgramUniform1i(op, glGetUniformLocation(op, "u_vertex_cached"), vertex_cached);
     glProgramUniform1i(op, glGetUniformLocation(op, "u_composite_only"), !offscreen);
-    history.set_uniforms(op, vp, proj, use_history, offscreen, offscreen);
+    if (use_history) history.set_uniforms(op, vp, proj, true, offscreen, offscreen);
     const GLint flip_loc = glGetUniformLocation(op, "u_flip_facing");
-    glProgramUniform1i(object_program.get(), glGetUniformLocation(object_program.get(), "u_base_color"),
+    glProgramUniform1i(op, glGetUniformLocation(op, "u_base_color"),
                        kBaseColorUnit);
     for (std::size_t i = 0; i < objects.size(); ++i) {
-      glProgramUniform3fv(object_program.get(), albedo_loc, 1, glm::value_ptr(albedo[i]));
+      glProgramUniform3fv(op, albedo_loc, 1, glm::value_ptr(albedo[i]));
       glBindTextureUnit(kBaseColorUnit, base_color[i]);
       set_model(op, i);
       glProgramUniform1i(op, flip_loc, glm::determinant(glm::mat3(motion[i])) < 0.0f);

@@ -41,8 +41,7 @@ class ShadowHistory {
   // `aux` whether the visibility and distance AOVs are kept too (someone reads them).
   void set_uniforms(GLuint program, const glm::mat4& view_proj, const glm::mat4& projection,
                     bool on, bool aux, bool count) const;
-  // Binds the counters' buffer (made on first use): object.frag declares them, so every draw
-  // with it needs one bound, history or not.
+  // Binds the counters' buffer (made on first use).
   void bind_counters();
   // After the object pass: this frame's records become the next frame's to read.
   void swap(const glm::mat4& view_proj);
