@@ -3,6 +3,7 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -393,6 +394,20 @@ struct Renderer::Impl {
     vertex_cache_program = gl::Program();
   }
 
+  // The `pass` ("object" or "receiver") shader with the shadow history, compiled on first use
+  // into `program` (src/shading/<pass>.frag with FSS_<PASS>_HISTORY defined).
+  GLuint history_program(gl::Program& program, const std::string& pass) {
+    if (!program) {
+      std::string define = pass;
+      for (char& c : define) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      const std::string frag = "src/shading/" + pass + ".frag";
+      program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
+                                  {GL_FRAGMENT_SHADER, with_technique(frag.c_str(), true)}},
+                                 fmt::format("#define FSS_{}_HISTORY 1\n", define));
+    }
+    return program.get();
+  }
+
   void ensure_cache_programs() {
     if (cache_program) return;
     cache_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
@@ -675,12 +690,8 @@ struct Renderer::Impl {
       glDisablei(GL_BLEND, 1);
       const bool cached = receiver_cache.valid();  // never filled unless fitted
       const bool receiver_history = use_history && !cached;
-      if (receiver_history && !receiver_history_program)
-        receiver_history_program = gl::make_program(
-            {{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-             {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag", true)}},
-            "#define FSS_RECEIVER_HISTORY 1\n");
-      const GLuint rp = receiver_history ? receiver_history_program.get() : receiver_program.get();
+      const GLuint rp = receiver_history ? history_program(receiver_history_program, "receiver")
+                                         : receiver_program.get();
       bind_shadowing(rp, vp);
       set_model(rp, motion.size());  // the receiver never moves: identity
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_region_cull"), region_cull);
@@ -717,12 +728,8 @@ struct Renderer::Impl {
     glDisable(GL_BLEND);
     glDepthFunc(GL_EQUAL);
     glDepthMask(GL_FALSE);
-    if (use_history && !object_history_program)
-      object_history_program = gl::make_program(
-          {{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-           {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag", true)}},
-          "#define FSS_OBJECT_HISTORY 1\n");
-    const GLuint op = use_history ? object_history_program.get() : object_program.get();
+    const GLuint op = use_history ? history_program(object_history_program, "object")
+                                  : object_program.get();
     bind_shadowing(op, vp);
     GLint albedo_loc = glGetUniformLocation(op, "u_albedo");
     const bool vertex_cached = vertex_cache_valid;  // never filled with the cache off
