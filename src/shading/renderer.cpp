@@ -234,8 +234,8 @@ struct Renderer::Impl {
   gl::Program receiver_program, object_program, background_program, depth_program;
   // The receiver with the shadow history (shadow_history.glsl), compiled when first needed: a
   // receiver without its texture cache (a depth receiver). The plain one declares no images
-  // nor counters: with them llvmpipe took 1.6x longer over a reused fuzzy frame (Elephant 146
-  // against 92 ms), though the history's branch never ran.
+  // nor counters: with them llvmpipe took 1.26x longer over a reused fuzzy frame (Elephant 106
+  // against 84 ms), though the history's branch never ran.
   gl::Program receiver_history_program;
   // The same for the objects: with the history only while the maps are reused, so that a frame
   // whose maps were just drawn (the paper's frame) runs the shader it always ran.
