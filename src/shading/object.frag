@@ -51,15 +51,9 @@ void main() {
     distance = 0.0;
   } else {
 #ifdef FSS_OBJECT_HISTORY
-    // Earlier frames' answer where one fits (shadow_history.glsl), else the technique.
-    bool keep = u_history && front;
-    vec4 record;
-    bool reused = keep && fss_history_reuse(v_world, N, record, shadow, visibility, distance);
-    if (!reused) {
-      fss_technique(v_world, N, shadow, visibility, distance);
-      record = vec4(v_world, shadow);
-    }
-    if (keep) fss_history_keep(record, visibility, distance, !reused);
+    // Earlier frames' answer where one fits (shadow_history.glsl), else the technique; records
+    // are kept on the side whose normal the technique ran with.
+    fss_history_technique(v_world, N, front, shadow, visibility, distance);
 #else
     fss_technique(v_world, N, shadow, visibility, distance);
 #endif

@@ -43,13 +43,7 @@ void main() {
 #ifdef FSS_RECEIVER_HISTORY
     // No texture cache (a depth receiver): earlier frames' answer where one fits
     // (shadow_history.glsl), else the technique.
-    vec4 record;
-    bool reused = u_history && fss_history_reuse(v_world, N, record, shadow, visibility, distance);
-    if (!reused) {
-      fss_technique(v_world, N, shadow, visibility, distance);
-      record = vec4(v_world, shadow);
-    }
-    if (u_history) fss_history_keep(record, visibility, distance, !reused);
+    fss_history_technique(v_world, N, true, shadow, visibility, distance);
 #else
     fss_technique(v_world, N, shadow, visibility, distance);
 #endif

@@ -660,7 +660,7 @@ struct Renderer::Impl {
                              technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
     if (use_history) {
       history.ensure(w, h);
-      history.begin(offscreen);
+      history.begin(offscreen, offscreen);
     }
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -713,7 +713,7 @@ struct Renderer::Impl {
       glProgramUniform4f(rp, glGetUniformLocation(rp, "u_region"), region.lo.x, region.lo.y,
                          region.hi.x, region.hi.y);
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
-      if (receiver_history) history.set_uniforms(rp, vp, proj, true, offscreen, offscreen);
+      if (receiver_history) history.set_uniforms(rp, vp, proj);
       // Its own unit even when unused: a sampler left on unit 0 (the shadow maps' array, another
       // sampler type) makes the draw invalid.
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cache"), kReceiverCacheUnit);
@@ -735,7 +735,7 @@ struct Renderer::Impl {
     const bool vertex_cached = vertex_cache_valid;  // never filled with the cache off
     glProgramUniform1i(op, glGetUniformLocation(op, "u_vertex_cached"), vertex_cached);
     glProgramUniform1i(op, glGetUniformLocation(op, "u_composite_only"), !offscreen);
-    if (use_history) history.set_uniforms(op, vp, proj, true, offscreen, offscreen);
+    if (use_history) history.set_uniforms(op, vp, proj);
     const GLint flip_loc = glGetUniformLocation(op, "u_flip_facing");
     glProgramUniform1i(op, glGetUniformLocation(op, "u_base_color"),
                        kBaseColorUnit);

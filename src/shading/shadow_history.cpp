@@ -37,7 +37,9 @@ void ShadowHistory::bind_counters() {
   glBindBufferBase(GL_ATOMIC_COUNTER_BUFFER, kCounterBinding, counters_.get());
 }
 
-void ShadowHistory::begin(bool count) {
+void ShadowHistory::begin(bool aux, bool count) {
+  keep_aux_ = aux;
+  count_ = count;
   if (!valid_) {
     // w = -1 marks "no record"; the point is never looked at then.
     const float empty[4] = {0.0f, 0.0f, 0.0f, -1.0f};
@@ -58,9 +60,7 @@ void ShadowHistory::begin(bool count) {
 }
 
 void ShadowHistory::set_uniforms(GLuint program, const glm::mat4& view_proj,
-                                 const glm::mat4& projection, bool on, bool aux, bool count) const {
-  glProgramUniform1i(program, glGetUniformLocation(program, "u_history"), on);
-  if (!on) return;
+                                 const glm::mat4& projection) const {
   // Where last frame's camera saw a point: records are looked up there. Before any frame
   // (have_previous_ false) every record is empty, so any matrix would do.
   const glm::mat4& previous = have_previous_ ? previous_view_proj_ : view_proj;
@@ -70,8 +70,8 @@ void ShadowHistory::set_uniforms(GLuint program, const glm::mat4& view_proj,
   // camera (clip w = view depth) and for an orthographic one (clip w = 1).
   glProgramUniform1f(program, glGetUniformLocation(program, "u_history_pixel"),
                      2.0f / (projection[1][1] * static_cast<float>(height_)));
-  glProgramUniform1i(program, glGetUniformLocation(program, "u_history_aux"), aux);
-  glProgramUniform1i(program, glGetUniformLocation(program, "u_history_count"), count);
+  glProgramUniform1i(program, glGetUniformLocation(program, "u_history_aux"), keep_aux_);
+  glProgramUniform1i(program, glGetUniformLocation(program, "u_history_count"), count_);
 }
 
 void ShadowHistory::swap(const glm::mat4& view_proj) {

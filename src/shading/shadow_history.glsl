@@ -2,7 +2,6 @@
 // (shading/shadow_history.h): records of (world point, shadow) and (visibility, distance), read
 // from last frame's, written to this frame's. Used by the object pass and by the receiver when
 // its texture cache is off (a depth receiver). Needs the technique's GLSL before it.
-uniform bool u_history;
 uniform bool u_history_aux;    // visibility and distance kept as well (the AOVs are read)
 uniform bool u_history_count;  // count reused and recomputed pixels
 uniform mat4 u_history_view_proj;  // the camera the records to read were written with
@@ -66,32 +65,28 @@ bool fss_history_find(vec3 P, vec3 N, out ivec2 found, out vec4 record) {
   return any_found && hi - lo <= kHistorySpread;
 }
 
-
-// Callers run the technique at one place only (with a second inlined copy in the object pass
-// llvmpipe took the Elephant's reused fuzzy frame from 106 to 146 ms):
-//   vec4 record;
-//   if (!fss_history_reuse(P, N, record, shadow, visibility, distance)) {
-//     fss_technique(P, N, shadow, visibility, distance);
-//     record = vec4(P, shadow);
-//   }
-//   fss_history_keep(record, visibility, distance, computed);
-// True with the answer of a record that fits (and the record, to keep again).
-bool fss_history_reuse(vec3 P, vec3 N, out vec4 record, out float shadow, out float visibility,
-                       out float distance) {
+// The technique's answer at P (normal N) on this fragment: a record's where one fits, else the
+// technique's own; with `keep` it is kept for the next frame with the point it was computed at,
+// reused or not (without, no record is read nor written: an open mesh's inside). The technique
+// is called at this one place: with a second inlined copy in the object pass llvmpipe took the
+// Elephant's reused fuzzy frame from 106 to 146 ms.
+void fss_history_technique(vec3 P, vec3 N, bool keep, out float shadow, out float visibility,
+                           out float distance) {
   ivec2 at;
-  if (!fss_history_find(P, N, at, record)) return false;
-  shadow = record.w;
-  vec2 aux = u_history_aux ? imageLoad(u_history_aux_in, at).xy : vec2(1.0 - shadow, 1.0);
-  visibility = aux.x;
-  distance = aux.y;
-  if (u_history_count) atomicCounterIncrement(fss_history_reused);
-  return true;
-}
-
-// Keeps the record for the next frame with the point it was computed at, reused or not
-// (`computed`: the technique ran for it on this fragment).
-void fss_history_keep(vec4 record, float visibility, float distance, bool computed) {
-  if (computed && u_history_count) atomicCounterIncrement(fss_history_computed);
+  vec4 record;
+  bool reused = keep && fss_history_find(P, N, at, record);
+  if (reused) {
+    shadow = record.w;
+    vec2 aux = u_history_aux ? imageLoad(u_history_aux_in, at).xy : vec2(1.0 - shadow, 1.0);
+    visibility = aux.x;
+    distance = aux.y;
+  } else {
+    fss_technique(P, N, shadow, visibility, distance);
+    record = vec4(P, shadow);
+  }
+  if (!keep) return;
+  if (u_history_count && reused) atomicCounterIncrement(fss_history_reused);
+  if (u_history_count && !reused) atomicCounterIncrement(fss_history_computed);
   ivec2 pixel = ivec2(gl_FragCoord.xy);
   imageStore(u_history_out, pixel, record);
   if (u_history_aux) imageStore(u_history_aux_out, pixel, vec4(visibility, distance, 0.0, 0.0));
