@@ -483,6 +483,34 @@ struct Renderer::Impl {
     build_programs();
   }
 
+  // set_technique and set_lights with a new part count: `made` takes the technique's place and
+  // everything made from it (maps, casters, programs) is built again for the scene as it is now.
+  // Any failure (no parts, a system that does not compile) puts back the technique, the render
+  // options and the lights it was given, rebuilt as they were, and rethrows: the renderer is
+  // never left half-built.
+  void rebuild(const char* caller, std::unique_ptr<Technique> made, RenderOptions old_render,
+               std::vector<Light> old_lights) {
+    StateGuard guard;
+    std::unique_ptr<Technique> previous = std::exchange(technique, std::move(made));
+    try {
+      if (technique->parts(scene).empty())
+        throw InputError(fmt::format("{}: {} gives no light parts for these lights", caller,
+                                     scene.render.technique));
+      build_shadowing();
+    } catch (...) {
+      scene.render = std::move(old_render);
+      scene.lights = std::move(old_lights);
+      technique = std::move(previous);
+      build_shadowing();
+      update_map_stats();
+      throw;
+    }
+    ++stats.technique_builds;
+    update_map_stats();
+    stats.technique = technique->name();
+    shadows_dirty = true;
+  }
+
   // What every part's frustum is fitted to: the casters' vertices where their motions put them.
   void update_caster_bounds() {
     caster_bounds.points.clear();
@@ -892,23 +920,30 @@ void Renderer::invalidate_shadows() { impl_->shadows_dirty = true; }
 
 void Renderer::set_lights(const std::vector<Light>& lights) {
   Impl& s = *impl_;
-  std::vector<Light> old = std::move(s.scene.lights);
-  s.scene.lights = lights;
+  std::vector<Light> old = std::exchange(s.scene.lights, lights);
+  std::vector<LightPart> parts;
+  std::unique_ptr<Technique> made;
   try {
-    std::vector<LightPart> parts = s.technique->parts(s.scene);
+    parts = s.technique->parts(s.scene);
     if (parts.empty()) throw InputError("set_lights: the lights give no light parts");
-    if (static_cast<int>(parts.size()) == s.maps->count()) {
-      s.maps->refit(parts, s.caster_bounds);
-      s.build_casters();  // the texels changed size: maybe another LOD step
-    } else {
-      // A new part count: the technique (a fuzzy system is chosen by it) and its programs too.
-      StateGuard guard;
-      s.technique = make_technique(s.scene.render.technique, s.scene.render.technique_options);
-      ++s.stats.technique_builds;
-      s.build_shadowing();
-    }
+    // A new part count: the technique (a fuzzy system is chosen by it) and its programs too.
+    if (static_cast<int>(parts.size()) != s.maps->count())
+      made = make_technique(s.scene.render.technique, s.scene.render.technique_options);
   } catch (...) {
     s.scene.lights = std::move(old);
+    throw;
+  }
+  if (made) {
+    s.rebuild("set_lights", std::move(made), s.scene.render, std::move(old));
+    return;
+  }
+  try {
+    s.maps->refit(parts, s.caster_bounds);
+    s.build_casters();  // the texels changed size: maybe another LOD step
+  } catch (...) {
+    s.scene.lights = std::move(old);
+    s.maps->refit(s.technique->parts(s.scene), s.caster_bounds);
+    s.build_casters();
     throw;
   }
   s.update_map_stats();
@@ -917,28 +952,11 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
 
 void Renderer::set_technique(const std::string& technique, const Parameters& options) {
   Impl& s = *impl_;
-  StateGuard guard;
   std::unique_ptr<Technique> made = make_technique(technique, options);  // bad input: nothing changed
   RenderOptions old = s.scene.render;
   s.scene.render.technique = technique;
   s.scene.render.technique_options = options;
-  std::unique_ptr<Technique> previous = std::exchange(s.technique, std::move(made));
-  try {
-    if (s.technique->parts(s.scene).empty())
-      throw InputError(fmt::format("set_technique: {} gives no light parts for these lights", technique));
-    s.build_shadowing();
-  } catch (...) {
-    // A system that fails to load or compile: back to the old technique, rebuilt as it was.
-    s.scene.render = std::move(old);
-    s.technique = std::move(previous);
-    s.build_shadowing();
-    s.update_map_stats();
-    throw;
-  }
-  ++s.stats.technique_builds;
-  s.update_map_stats();
-  s.stats.technique = s.technique->name();
-  s.shadows_dirty = true;
+  s.rebuild("set_technique", std::move(made), std::move(old), s.scene.lights);
 }
 
 void Renderer::set_object_transform(std::size_t object, const glm::mat4& motion) {
