@@ -49,6 +49,7 @@ const std::vector<Feature>& features() {
        // golden angle, so the parts' tap errors do not line up. Every tap lit gives exactly 1
        // for that part, none exactly 0, and the weighted mean keeps both ends.
        R"(const int kTaps = clamp(128 / max(fss_part_count, 1), 16, 64);
+  const int kFirst = min(8, kTaps);  // the search's first round (below)
   vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
   float cap = fss_max_kernel_fraction * size.x;  // widest kernel in texels, as pcss
   float angle = 6.2831853 * fract(52.9829189 * fract(dot(FSS_NOISE_COORD, vec2(0.06711056, 0.00583715))));
@@ -98,7 +99,18 @@ const std::vector<Feature>& features() {
       } else {
         float zb = 0.0;  // the blocker nearest the receiver (largest linear depth)
         bool found = false;
-        for (int k = 0; k < kTaps; ++k) {
+        // The search in two rounds: the first 8 points of the best-candidate sequence cover
+        // the disk evenly, and where none of them meets a blocker the rest are not taken.
+        // Most part searches find nothing: outside the part's penumbra, on the lit side of the
+        // objects. A blocker that all 8 miss covers little of the search disk, and less of the
+        // filter disk inside it, so the part's filtered visibility would have been close to 1.
+        // On the analytic scenes the main pass became up to 1.8x faster, receiver penumbra
+        // RMSE within +0.0006 (docs/fuzzy-system.md, "The search in two rounds").
+        for (int k = 0; k < kFirst; ++k) {
+          vec2 o = rot * fss_poisson[k] * search / size;
+          found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
+        }
+        for (int k = kFirst; found && k < kTaps; ++k) {
           vec2 o = rot * fss_poisson[k] * search / size;
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
         }
