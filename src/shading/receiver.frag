@@ -39,7 +39,9 @@ void main() {
     shadow = c.x;
     visibility = c.y;
     distance = c.z;
-  } else if (!lit) {
+  }
+#ifndef FSS_RECEIVER_CACHED
+  else if (!lit) {
 #ifdef FSS_RECEIVER_HISTORY
     // No texture cache (a depth receiver): earlier frames' answer where one fits
     // (shadow_history.glsl), else the technique.
@@ -48,6 +50,7 @@ void main() {
     fss_technique(v_world, N, shadow, visibility, distance);
 #endif
   }
+#endif
   if (u_fade > 0.0) {
     vec3 r = v_world - u_rect_center;
     vec2 inside = u_rect_half - abs(vec2(dot(r, u_rect_u), dot(r, u_rect_v)));

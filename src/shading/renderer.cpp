@@ -240,6 +240,12 @@ struct Renderer::Impl {
   // The same for the objects: with the history only while the maps are reused, so that a frame
   // whose maps were just drawn (the paper's frame) runs the shader it always ran.
   gl::Program object_history_program;
+  // The receiver while its texture cache answers: the cache or lit, no technique in the shader
+  // at all. With the technique behind a branch that never ran there, the two-round blocker
+  // search (src/fuzzy/features.cpp) made llvmpipe's reused fuzzy frame 1.15-1.2x longer on the
+  // Bunny (164 and 174 against 143 and 142 ms, 20 frames): what a shader holds costs there
+  // even where it does not run. With this variant: 140 and 137 ms.
+  gl::Program receiver_cached_program;
   // The technique's output kept while the maps are reused (render.shadow_cache): filled on
   // the first frame that reuses them, read from then on until the maps are redrawn. The
   // receiver's over its shadow region, the objects' per vertex (one vec4 a vertex each).
@@ -382,6 +388,7 @@ struct Renderer::Impl {
     receiver_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                          {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}});
     receiver_history_program = gl::Program();
+    receiver_cached_program = gl::Program();
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                        {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}});
     object_history_program = gl::Program();
@@ -394,16 +401,18 @@ struct Renderer::Impl {
     vertex_cache_program = gl::Program();
   }
 
-  // The `pass` ("object" or "receiver") shader with the shadow history, compiled on first use
-  // into `program` (src/shading/<pass>.frag with FSS_<PASS>_HISTORY defined).
-  GLuint history_program(gl::Program& program, const std::string& pass) {
+  // A variant of the `pass` ("object" or "receiver") shader, compiled on first use into
+  // `program`: src/shading/<pass>.frag with FSS_<PASS>_<WHAT> defined ("HISTORY": with the
+  // shadow history; "CACHED": the receiver from its texture cache alone).
+  GLuint pass_variant(gl::Program& program, const std::string& pass, const char* what) {
     if (!program) {
       std::string define = pass;
       for (char& c : define) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
       const std::string frag = "src/shading/" + pass + ".frag";
+      const bool history = std::string_view(what) == "HISTORY";
       program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                  {GL_FRAGMENT_SHADER, with_technique(frag.c_str(), true)}},
-                                 fmt::format("#define FSS_{}_HISTORY 1\n", define));
+                                  {GL_FRAGMENT_SHADER, with_technique(frag.c_str(), history)}},
+                                 fmt::format("#define FSS_{}_{} 1\n", define, what));
     }
     return program.get();
   }
@@ -718,7 +727,8 @@ struct Renderer::Impl {
       glDisablei(GL_BLEND, 1);
       const bool cached = receiver_cache.valid();  // never filled unless fitted
       const bool receiver_history = use_history && !cached;
-      const GLuint rp = receiver_history ? history_program(receiver_history_program, "receiver")
+      const GLuint rp = receiver_history ? pass_variant(receiver_history_program, "receiver", "HISTORY")
+                        : cached         ? pass_variant(receiver_cached_program, "receiver", "CACHED")
                                          : receiver_program.get();
       bind_shadowing(rp, vp);
       set_model(rp, motion.size());  // the receiver never moves: identity
@@ -756,7 +766,7 @@ struct Renderer::Impl {
     glDisable(GL_BLEND);
     glDepthFunc(GL_EQUAL);
     glDepthMask(GL_FALSE);
-    const GLuint op = use_history ? history_program(object_history_program, "object")
+    const GLuint op = use_history ? pass_variant(object_history_program, "object", "HISTORY")
                                   : object_program.get();
     bind_shadowing(op, vp);
     GLint albedo_loc = glGetUniformLocation(op, "u_albedo");
