@@ -535,6 +535,19 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
     // thinner than itself is the shortcuts' one error; on this sphere (about 7 mm triangles)
     // there is none to speak of.
     EXPECT_LT(std::sqrt(se / n), 0.01);
+    // The colour: for a technique without the shadow history (sampled) the unshadowed direct
+    // light is interpolated from the vertices (vertex_cache.vert) instead of summed per pixel.
+    // Where the shadow is the same, the colour is within 2 of 255 per channel (8-bit sRGB) of
+    // the per-pixel sum: the sum is smooth at this sphere's triangle size.
+    int compared = 0, worst = 0;
+    for (std::size_t i = 0; i < direct.shadow.size(); ++i) {
+      if (!direct.mask[i] || cached.shadow[i] != direct.shadow[i]) continue;
+      ++compared;
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::abs(int(cached.composite[3 * i + c]) - int(direct.composite[3 * i + c])));
+    }
+    EXPECT_GT(compared, n / 2);
+    EXPECT_LE(worst, 2);
   }
 }
 

@@ -10,6 +10,7 @@ in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec3 v_cached;  // surface.vert: all three vertices lit (x), in umbra (y); distance (z)
+in vec3 v_direct;  // surface.vert: the vertices' unshadowed direct light, while cached
 uniform vec3 u_albedo;   // linear; the base colour factor
 // The base colour texture, an sRGB texture so that sampling returns linear values (glTF 2.0,
 // 3.9.2: albedo = factor * texture). Untextured objects get a 1x1 white texel: exactly 1.0.
@@ -24,18 +25,23 @@ void main() {
   vec3 N = normalize(v_normal);
   bool front = gl_FrontFacing != u_flip_facing;
   if (!front) N = -N;  // open scanned meshes show their inside
-  vec3 direct = vec3(0.0);
-  for (int i = 0; i < fss_part_count; ++i) {
-    FssPart p = fss_parts[i];
-    vec3 L = p.origin.w == 1.0 ? normalize(p.origin.xyz - v_world) : -p.forward.xyz;
-    direct += p.forward.w * p.color.rgb * max(dot(N, L), 0.0);
-  }
   float shadow, visibility, distance;
   // While the maps are reused: a triangle whose three vertices are all lit is taken as lit
   // without the technique, one whose three are all in umbra as umbra, on the side whose
   // normal the vertices were computed with (docs/rendering.md, "The shadow kept while the
   // maps are reused").
   bool cached = u_vertex_cached && front;
+  // The unshadowed direct light: interpolated from the vertices while they are cached (the
+  // parts and the surface stay where they were), else summed over the parts here. Only for
+  // techniques of at most one lookup a part (FSS_VERTEX_DIRECT, renderer.cpp), where the sum
+  // is much of a reused frame: on llvmpipe it made sampled's about 1.2x shorter and the
+  // default fuzzy's about 1.1x longer (Elephant 59-60 -> 65-69 ms, 20 frames;
+  // docs/benchmarks.md).
+#ifdef FSS_VERTEX_DIRECT
+  vec3 direct = cached ? v_direct : fss_lambert(v_world, N);
+#else
+  vec3 direct = fss_lambert(v_world, N);
+#endif
   if (cached && v_cached.x >= 0.9999) {
     shadow = 0.0;
     visibility = 1.0;

@@ -390,7 +390,8 @@ struct Renderer::Impl {
     receiver_history_program = gl::Program();
     receiver_cached_program = gl::Program();
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                       {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}});
+                                       {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}},
+                                      object_defines());
     object_history_program = gl::Program();
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
@@ -412,9 +413,17 @@ struct Renderer::Impl {
       const bool history = std::string_view(what) == "HISTORY";
       program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                   {GL_FRAGMENT_SHADER, with_technique(frag.c_str(), history)}},
-                                 fmt::format("#define FSS_{}_{} 1\n", define, what));
+                                 fmt::format("#define FSS_{}_{} 1\n", define, what) +
+                                     (pass == "object" ? object_defines() : ""));
     }
     return program.get();
+  }
+
+  // The object shaders' choices that depend on the technique: the cached frames' direct light
+  // from the vertices (object.frag) for techniques of at most one lookup a part.
+  std::string object_defines() const {
+    return technique->lookups_per_point(maps->count()) <= maps->count()
+               ? "#define FSS_VERTEX_DIRECT 1\n" : "";
   }
 
   void ensure_cache_programs() {
@@ -581,7 +590,8 @@ struct Renderer::Impl {
       GLuint id;
       glCreateBuffers(1, &id);
       vertex_shadow.emplace_back(id);
-      glNamedBufferStorage(id, static_cast<GLsizeiptr>(std::max(objects[i].vertex_count, 1)) * 16,
+      // Two vec4 a vertex (vertex_cache.vert): shadow, visibility, distance; direct light.
+      glNamedBufferStorage(id, static_cast<GLsizeiptr>(std::max(objects[i].vertex_count, 1)) * 32,
                            nullptr, 0);
     }
     const GLuint prog = vertex_cache_program.get();

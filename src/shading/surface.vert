@@ -9,12 +9,14 @@ uniform mat3 u_normal_matrix;  // inverse transpose of u_model's upper 3x3
 out vec3 v_world;
 out vec3 v_normal;
 out vec2 v_uv;
-// The objects' per-vertex shadow while the maps are reused (vertex_cache.vert), as two
-// indicators: x is 1 where the vertex is lit, y is 1 where it is in umbra, else 0 (exactly 1
-// across a triangle only when all three vertices are); z is its distance AOV.
+// The objects' per-vertex shadow while the maps are reused (vertex_cache.vert: two vec4 a
+// vertex), as two indicators: x is 1 where the vertex is lit, y is 1 where it is in umbra,
+// else 0 (exactly 1 across a triangle only when all three vertices are); z is its distance
+// AOV. v_direct is its unshadowed direct light.
 layout(std430, binding = 1) readonly buffer FssVertexShadow { vec4 fss_vertex_shadow[]; };
 uniform bool u_vertex_cached;
 out vec3 v_cached;
+out vec3 v_direct;
 // The depth pre-pass (depth_only.frag) and the shading pass must reach exactly the same depths
 // for GL_EQUAL to pass.
 invariant gl_Position;
@@ -23,7 +25,8 @@ void main() {
   v_world = world.xyz;
   v_normal = u_normal_matrix * a_normal;
   v_uv = a_uv;
-  vec4 cached = u_vertex_cached ? fss_vertex_shadow[gl_VertexID] : vec4(0.5);
+  vec4 cached = u_vertex_cached ? fss_vertex_shadow[2 * gl_VertexID] : vec4(0.5);
   v_cached = vec3(cached.x == 0.0 ? 1.0 : 0.0, cached.x == 1.0 ? 1.0 : 0.0, cached.z);
+  v_direct = u_vertex_cached ? fss_vertex_shadow[2 * gl_VertexID + 1].rgb : vec3(0.0);
   gl_Position = u_view_proj * world;
 }

@@ -11,6 +11,18 @@ uniform sampler2DArray fss_shadow_maps;  // raw depths, compare mode off; gather
 uniform int fss_part_count;
 uniform bool fss_filter_nearest;         // true: one texel per part, m is an integer count
 
+// Direct light at P with normal N, unshadowed: Lambert summed over the parts, each with its
+// share of the light and its light's colour (a directional part shines along -forward).
+vec3 fss_lambert(vec3 P, vec3 N) {
+  vec3 direct = vec3(0.0);
+  for (int i = 0; i < fss_part_count; ++i) {
+    FssPart p = fss_parts[i];
+    vec3 L = p.origin.w == 1.0 ? normalize(p.origin.xyz - P) : -p.forward.xyz;
+    direct += p.forward.w * p.color.rgb * max(dot(N, L), 0.0);
+  }
+  return direct;
+}
+
 // Linear depth along the part's view axis of a window-space depth d in [0, 1].
 float fss_linear_depth(int i, float d) {
   float n = fss_parts[i].params.x, f = fss_parts[i].params.y;
