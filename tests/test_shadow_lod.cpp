@@ -538,7 +538,7 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
     // The colour: for a technique without the shadow history (sampled) the unshadowed direct
     // light is interpolated from the vertices (vertex_cache.vert) instead of summed per pixel.
     // Where the shadow is the same, the colour is within 2 of 255 per channel (8-bit sRGB) of
-    // the per-pixel sum: the sum is smooth at this sphere's triangle size.
+    // the per-pixel sum (measured: 1): the sum is smooth at this sphere's triangle size.
     int compared = 0, worst = 0;
     for (std::size_t i = 0; i < direct.shadow.size(); ++i) {
       if (!direct.mask[i] || cached.shadow[i] != direct.shadow[i]) continue;
