@@ -535,8 +535,9 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
     // thinner than itself is the shortcuts' one error; on this sphere (about 7 mm triangles)
     // there is none to speak of.
     EXPECT_LT(std::sqrt(se / n), 0.01);
-    // The colour: for a technique without the shadow history (sampled) the unshadowed direct
-    // light is interpolated from the vertices (vertex_cache.vert) instead of summed per pixel.
+    // The colour: for a technique of one lookup a part (sampled; FSS_VERTEX_DIRECT) the
+    // unshadowed direct light is interpolated from the vertices (vertex_cache.vert) instead of
+    // summed per pixel; fuzzy keeps the per-pixel sum.
     // Where the shadow is the same, the colour is within 2 of 255 per channel (8-bit sRGB) of
     // the per-pixel sum (measured: 1): the sum is smooth at this sphere's triangle size.
     int compared = 0, worst = 0;

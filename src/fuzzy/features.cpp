@@ -105,7 +105,10 @@ const std::vector<Feature>& features() {
         // objects. A blocker that all 8 miss covers little of the search disk, and less of the
         // filter disk inside it, so the part's filtered visibility would have been close to 1.
         // On the analytic scenes the main pass became up to 1.8x faster, receiver penumbra
-        // RMSE within +0.0006 (docs/fuzzy-system.md, "The search in two rounds").
+        // RMSE within +0.0006 (docs/fuzzy-system.md, "The search in two rounds"). Two loops,
+        // not one with `found || k < kFirst` in its condition: the same answers, but that one
+        // was about 5% slower on llvmpipe (analytic_sphere_small_light 16 parts 112 and 119
+        // against 105 and 111 ms, paired).
         for (int k = 0; k < kFirst; ++k) {
           vec2 o = rot * fss_poisson[k] * search / size;
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;

@@ -27,6 +27,12 @@ void main() {
   v_uv = a_uv;
   vec4 cached = u_vertex_cached ? fss_vertex_shadow[2 * gl_VertexID] : vec4(0.5);
   v_cached = vec3(cached.x == 0.0 ? 1.0 : 0.0, cached.x == 1.0 ? 1.0 : 0.0, cached.z);
+#ifdef FSS_VERTEX_DIRECT
+  // Read only by object.frag's FSS_VERTEX_DIRECT path (renderer.cpp's object_defines, set
+  // for both stages): the other programs spend no fetch on it.
   v_direct = u_vertex_cached ? fss_vertex_shadow[2 * gl_VertexID + 1].rgb : vec3(0.0);
+#else
+  v_direct = vec3(0.0);
+#endif
   gl_Position = u_view_proj * world;
 }
