@@ -11,7 +11,7 @@
 // hardware-filtered comparison (sampler2DArrayShadow: the same 2x2 bilinear test fss's
 // sampled technique makes with textureGather), average, shade Lambert; no photo, no AOV
 // target, no depth pre-pass, no blending. fss's side is Renderer::draw into an equal
-// framebuffer for `hard`, `sampled` and `fuzzy`.
+// framebuffer for `hard`, `sampled` and `fuzzy`, without and with the shadow caches.
 #include <epoxy/gl.h>
 
 #include <algorithm>
@@ -179,11 +179,20 @@ int main(int argc, char** argv) {
                 model.filename().c_str(), prepared.geometry.items.empty() ? 0 : prepared.geometry.items[0].mesh.triangle_count(),
                 o.width, o.height, maps.count(), maps.size(), o.frames);
     std::printf("%-28s %10.2f ms\n", "minimal pass (n lookups)", minimal);
-    for (const char* tech : {"hard", "sampled", "fuzzy"}) {
-      fss::Renderer renderer(fss::bench_scene(o, model, tech));
-      renderer.draw(target.fbo, o.width, o.height);  // renders the maps; kept from here on
-      const double ms = median_ms(o.frames, [&] { renderer.draw(target.fbo, o.width, o.height); });
-      std::printf("fss main pass, %-13s %10.2f ms  (%.2fx the minimal pass)\n", tech, ms, ms / minimal);
+    // Twice a technique: with render.shadow_cache off, so that every pixel runs the technique
+    // as the minimal pass does (the paper's frame, whose maps are new), and with it on, as a
+    // frame whose maps are reused draws (the receiver's texture, the vertex cache and the
+    // objects' records answer for most pixels).
+    for (const bool cache : {false, true}) {
+      for (const char* tech : {"hard", "sampled", "fuzzy"}) {
+        fss::Scene scene = fss::bench_scene(o, model, tech);
+        scene.render.shadow_cache = cache;
+        fss::Renderer renderer(scene);
+        renderer.draw(target.fbo, o.width, o.height);  // renders the maps; kept from here on
+        const double ms = median_ms(o.frames, [&] { renderer.draw(target.fbo, o.width, o.height); });
+        std::printf("fss main pass, %-8s %-8s %10.2f ms  (%.2fx the minimal pass)\n", tech,
+                    cache ? "reused" : "no cache", ms, ms / minimal);
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fss_minimal_pass: %s\n", e.what());
