@@ -11,6 +11,7 @@
 #include "fss/error.h"
 #include "fss/features.h"
 #include "fss/fuzzy.h"
+#include "fss/lights.h"
 #include "fss/renderer.h"
 #include "test_util.h"
 
@@ -310,4 +311,53 @@ TEST(FuzzyFeatures, SmoothVisibilityEndsAreExactOnTheSphere) {
   EXPECT_GT(lit, 500);
   EXPECT_GT(umbra, 20);
   EXPECT_GT(between, 100);
+}
+
+// smooth_visibility filters a Rect light's part over its cell (LightPart::sub_light_u, _v):
+// the cells, each the rectangle of its half axes around its part, tile the light exactly, so
+// that the parts' filtered shadows tile the convolution with the whole light. Disk parts carry
+// none (their cells are no rectangles) and keep the disk.
+TEST(FuzzyFeatures, RectPartsCarryTheCellsThatTileTheLight) {
+  for (const int n : {4, 6, 16}) {
+    SCOPED_TRACE(n);
+    fss::Light light;
+    light.type = fss::Light::Type::Rect;
+    light.center = glm::vec3(0.3f, 1.5f, -0.2f);
+    light.normal = glm::normalize(glm::vec3(0.2f, -1.0f, 0.1f));
+    light.size = glm::vec2(0.9f, 0.4f);
+    const std::vector<fss::LightPart> parts = fss::split_light(light, n);
+    ASSERT_EQ(static_cast<int>(parts.size()), n);
+    double area = 0.0;
+    for (const auto& p : parts) {
+      // The axes lie in the light's plane and are perpendicular.
+      EXPECT_NEAR(glm::dot(p.sub_light_u, light.normal), 0.0f, 1e-6f);
+      EXPECT_NEAR(glm::dot(p.sub_light_v, light.normal), 0.0f, 1e-6f);
+      EXPECT_NEAR(glm::dot(p.sub_light_u, p.sub_light_v), 0.0f, 1e-6f);
+      area += 4.0 * glm::length(glm::cross(p.sub_light_u, p.sub_light_v));
+    }
+    EXPECT_NEAR(area, light.size.x * light.size.y, 1e-5);
+    // Every point of a grid over the light lies in exactly one cell.
+    glm::vec3 u = glm::normalize(parts[0].sub_light_u), v = glm::normalize(parts[0].sub_light_v);
+    for (int j = 0; j < 23; ++j)
+      for (int i = 0; i < 37; ++i) {
+        const float a = ((i + 0.37f) / 37.0f - 0.5f) * light.size.x;  // off the cells' edges
+        const float b = ((j + 0.37f) / 23.0f - 0.5f) * light.size.y;
+        const glm::vec3 q = light.center + u * a + v * b;
+        int inside = 0;
+        for (const auto& p : parts) {
+          const glm::vec3 d = q - p.position;
+          const float lu = glm::dot(d, p.sub_light_u) / glm::dot(p.sub_light_u, p.sub_light_u);
+          const float lv = glm::dot(d, p.sub_light_v) / glm::dot(p.sub_light_v, p.sub_light_v);
+          inside += std::abs(lu) <= 1.0f && std::abs(lv) <= 1.0f;
+        }
+        ASSERT_EQ(inside, 1) << i << "," << j;
+      }
+  }
+  fss::Light disk;
+  disk.type = fss::Light::Type::Disk;
+  disk.radius = 0.3f;
+  for (const auto& p : fss::split_light(disk, 16)) {
+    EXPECT_EQ(p.sub_light_u, glm::vec3(0.0f));
+    EXPECT_EQ(p.sub_light_v, glm::vec3(0.0f));
+  }
 }

@@ -23,6 +23,10 @@ struct LightPart {
   // per unit distance for a directional part; 0 for a point. The smooth_visibility feature
   // filters each part's map over the penumbra this sub-light casts.
   float sub_light_size = 0.0f;
+  // A Rect light's part: the half axes of its cell (world units), whose rectangle is the
+  // sub-light's true shape; zero where the cell is no rectangle (Disk's curved cells, Points,
+  // Directional). The smooth_visibility feature filters over this rectangle where it is set.
+  glm::vec3 sub_light_u{0.0f}, sub_light_v{0.0f};
 };
 
 // The parts of one light with `n` parts (n is ignored for Point; Points gives one part per

@@ -52,7 +52,7 @@ const std::vector<Feature>& features() {
   const int kFirst = min(8, kTaps);  // the search's first round (below)
   vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
   float cap = fss_max_kernel_fraction * size.x;  // widest kernel in texels, as pcss
-  float angle = 6.2831853 * fract(52.9829189 * fract(dot(FSS_NOISE_COORD, vec2(0.06711056, 0.00583715))));
+  float angle = 6.2831853 * fss_ign(FSS_NOISE_COORD);
   float seen = 0.0, total = 0.0;
   for (int i = 0; i < fss_part_count; ++i) {
     FssPart part = fss_parts[i];
@@ -79,6 +79,11 @@ const std::vector<Feature>& features() {
     ref -= dot(abs(dzduv), 1.0 / size);
     if (projected) {
       float n = part.params.x;
+      // A rectangular sub-light (a Rect light's cell, PartGpu::cell): the filter covers the
+      // rectangle itself (below). The search stays the disk of the sub-light's width: reaching
+      // the rectangle's corners found more blockers nearer the receiver and raised the error
+      // (docs/fuzzy-system.md, "The sub-light's shape").
+      bool cell = persp && part.cell != vec4(0.0);
       float search = persp ? 0.5 * s * (zr - n) / zr / (part.params.z * n)
                            : 0.5 * s * (zr - n) / part.params.z;
       search = clamp(search, 1.0, cap);
@@ -117,7 +122,30 @@ const std::vector<Feature>& features() {
           vec2 o = rot * fss_poisson[k] * search / size;
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
         }
-        if (found) {
+        if (found && cell) {
+          // The rectangle the sub-light's shadow of a blocker point spreads over on the
+          // receiver: a light offset d moves the lookup by d (zr - zb) / zb at the receiver
+          // (similar triangles), in texels at the receiver's depth. Its taps are a rank-1
+          // lattice over the rectangle (Roberts's R2 sequence), each part's shifted on the
+          // torus by its own offset (Cranley-Patterson rotation; a shift along the lattice
+          // itself would give the parts nearly the same taps), and with 8 parts or more by a
+          // per-pixel one as well, where the disk's taps turn: turning would turn the
+          // rectangle. With fewer parts (more taps each) the per-pixel shift added more error
+          // than it took away (analytic_sphere_small_light, 4 parts: 0.0111 -> 0.0129).
+          float k = (zr - zb) / zb / (part.params.z * zr);
+          k = min(k, cap / max(0.5 * s, 1e-9));  // the disk's cap on its radius
+          vec2 au = part.cell.xy * k / size, av = part.cell.zw * k / size;
+          vec2 shift = float(i) * vec2(0.41421356, 0.61803399);
+          if (fss_part_count >= 8)
+            shift += vec2(angle * 0.15915494, fss_ign(FSS_NOISE_COORD + vec2(5.588238)));
+          float lit = 0.0;
+          for (int t = 0; t < kTaps; ++t) {
+            vec2 q = 2.0 * fract(shift + (float(t) + 0.5) * vec2(0.7548776662, 0.5698402910)) - 1.0;
+            vec2 o = q.x * au + q.y * av;
+            lit += fss_compare_lit(i, uv + o, ref + dot(dzduv, o));
+          }
+          v = lit / float(kTaps);
+        } else if (found) {
           float wp = persp ? (zr - zb) / zb * s : (zr - zb) * s;
           float radius = clamp(persp ? 0.5 * wp / (part.params.z * zr) : 0.5 * wp / part.params.z, 0.0, cap);
           float lit = 0.0;

@@ -129,6 +129,8 @@ std::vector<LightPart> split_light(const Light& light, int n) {
       for (glm::vec2 s : stratified(cols, rows, jitter, light.seed)) {
         LightPart p = base;
         p.position = light.center + u * (0.5f * light.size.x * s.x) + v * (0.5f * light.size.y * s.y);
+        p.sub_light_u = u * (0.5f * light.size.x / static_cast<float>(cols));
+        p.sub_light_v = v * (0.5f * light.size.y / static_cast<float>(rows));
         parts.push_back(p);
       }
       break;

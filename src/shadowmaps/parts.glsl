@@ -9,6 +9,8 @@ struct FssPart {
                     // orthographic part (the casters' bounding diameter)
   vec4 color;       // rgb: linear colour of the light it belongs to; w: the width of the
                     // part's sub-light (world units; per unit distance if orthographic)
+  vec4 cell;        // a rectangular sub-light's half axes in the part's view plane (xy, zw;
+                    // world units), zero for other parts (shadow_maps.h, PartGpu::cell)
 };
 layout(std430, binding = 0) readonly buffer FssParts { FssPart fss_parts[]; };
 

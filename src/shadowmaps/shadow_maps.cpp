@@ -126,6 +126,11 @@ PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size, f
   g.origin = glm::vec4(part.position, 1.0f);
   g.forward = glm::vec4(fwd, part.weight);
   g.params = glm::vec4(n, f, 2.0f * half / size, 0.0f);
+  // The sub-light's rectangle seen from the part: its axes' components across the view (the
+  // component along the view axis moves no lookup, to first order).
+  const glm::mat3 r(view);
+  const glm::vec3 cu = r * part.sub_light_u, cv = r * part.sub_light_v;
+  g.cell = glm::vec4(cu.x, cu.y, cv.x, cv.y);
   if (coverage) *coverage = cover;
   return g;
 }

@@ -18,6 +18,9 @@ struct PartGpu {
   glm::vec4 forward;  // xyz view axis, w weight
   glm::vec4 params;   // near, far, texel size (per unit depth if perspective), ortho norm
   glm::vec4 color;    // rgb light colour, w the part's sub-light width (LightPart)
+  // A rectangular sub-light's half axes (LightPart::sub_light_u, _v) in the part's view: xy
+  // the first's view x and y, zw the second's (world units); zero for other parts.
+  glm::vec4 cell;
 };
 
 // What the parts' frusta must hold: the casters' bounding sphere and, when known, their

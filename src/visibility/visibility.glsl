@@ -7,6 +7,9 @@
 #ifndef FSS_NOISE_COORD
 #define FSS_NOISE_COORD gl_FragCoord.xy
 #endif
+// Interleaved gradient noise (Jimenez 2014, "Next generation post processing in Call of Duty:
+// Advanced Warfare"): a value in [0, 1) per pixel that neighbours do not repeat.
+float fss_ign(vec2 p) { return fract(52.9829189 * fract(dot(p, vec2(0.06711056, 0.00583715)))); }
 uniform sampler2DArray fss_shadow_maps;  // raw depths, compare mode off; gathered 2x2
 uniform int fss_part_count;
 uniform bool fss_filter_nearest;         // true: one texel per part, m is an integer count
