@@ -102,7 +102,7 @@ const std::vector<Feature>& features() {
       } else if (inside && bounds.y < ref - slack) {
         v = 0.0;
       } else {
-        float zb = 0.0;  // the blocker nearest the receiver (largest linear depth)
+        float zb = 0.0;  // the relevant blocker nearest the receiver (largest linear depth)
         bool found = false;
         // The search in two rounds: the first 8 points of the best-candidate sequence cover
         // the disk evenly, and where none of them meets a blocker the rest are not taken.
@@ -110,10 +110,57 @@ const std::vector<Feature>& features() {
         // objects. A blocker that all 8 miss covers little of the search disk, and less of the
         // filter disk inside it, so the part's filtered visibility would have been close to 1.
         // On the analytic scenes the main pass became up to 1.8x faster, receiver penumbra
-        // RMSE within +0.0006 (docs/fuzzy-system.md, "The search in two rounds"). Two loops,
-        // not one with `found || k < kFirst` in its condition: the same answers, but that one
-        // was about 5% slower on llvmpipe (analytic_sphere_small_light 16 parts 112 and 119
-        // against 105 and 111 ms, paired).
+        // RMSE within +0.0006 (docs/fuzzy-system.md, "The search in two rounds"). With 8
+        // parts or more in two loops, not one with `found || k < kFirst` in its condition: the
+        // same answers, but that one was about 5% slower on llvmpipe
+        // (analytic_sphere_small_light 16 parts 112 and 119 against 105 and 111 ms, paired).
+        // Of the blockers the search meets, only those that can hide some point of the
+        // sub-light count: a blocker at linear depth z found at offset o of the map hides the
+        // light offset o / K(z) from this point, K(z) = (zr - z) / (z zr texel) texels per
+        // world unit, so it is relevant only if that offset lies within the sub-light (its
+        // cell, or the disk of its width), give or take a texel and a half of bilinear reach.
+        // A box's wall beside its shadow is seen in the map next to the top face that casts
+        // the penumbra there, and the nearest blocker of all was the wall's foot: too small a
+        // penumbra (docs/fuzzy-system.md, "Relevant blockers"; 4 parts: analytic_box_contact
+        // 0.0336 -> 0.0284, analytic_overlap 0.0365 -> 0.0278). Where none is relevant the
+        // nearest of all stands. Only with fewer than 8 parts, whose sub-lights are wide: with
+        // 16 the errors moved by -0.0010 (overlap) to +0.0002 and the main pass took 1.1-1.45x
+        // as long on llvmpipe (paired runs), so there the nearest blocker of all is kept, by
+        // the plain search in two loops. The choice is made at compile time (FSS_PART_COUNT,
+        // renderer.cpp), since on llvmpipe a branch on the uniform part count costs both sides.
+#if FSS_PART_COUNT < 8
+        bool any_blocker = false;
+        float zall = 0.0;
+        // Per part, so that a tap costs a 2x2 product and one division: the cell's axes
+        // inverted (texels of light offset per texel of map offset, before K), the bilinear
+        // reach in the cell's units, and K's factor 1 / (texel zr).
+        mat2 inv_axes = cell ? inverse(mat2(part.cell.xy, part.cell.zw)) : mat2(1.0);
+        vec2 reach = cell ? 1.5 / vec2(length(part.cell.xy), length(part.cell.zw)) : vec2(1.5);
+        float kf = persp ? 1.0 / (part.params.z * zr) : 1.0 / part.params.z;
+        for (int k = 0; k < kTaps; ++k) {
+          if (k == kFirst && !any_blocker) break;
+          vec2 ot = rot * fss_poisson[k] * search;  // the tap's offset, texels
+          vec2 o = ot / size;
+          float zt = 0.0;
+          if (fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zt)) {
+            any_blocker = true;
+            zall = max(zall, zt);
+            float kz = (persp ? (zr - zt) / zt : zr - zt) * kf;  // K(zt)
+            // The light offset it hides, in the cell's axes (within 1 inside the cell), or
+            // against the disk of the sub-light's width; give or take the bilinear reach.
+            bool relevant = cell ? all(lessThanEqual(abs(inv_axes * ot), vec2(kz) + reach))
+                                 : length(ot) <= 0.5 * s * kz + 1.5;
+            if (relevant) {
+              zb = max(zb, zt);
+              found = true;
+            }
+          }
+        }
+        if (!found && any_blocker) {
+          zb = zall;
+          found = true;
+        }
+#else
         for (int k = 0; k < kFirst; ++k) {
           vec2 o = rot * fss_poisson[k] * search / size;
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
@@ -122,6 +169,7 @@ const std::vector<Feature>& features() {
           vec2 o = rot * fss_poisson[k] * search / size;
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
         }
+#endif
         if (found && cell) {
           // The rectangle the sub-light's shadow of a blocker point spreads over on the
           // receiver: a light offset d moves the lookup by d (zr - zb) / zb at the receiver
@@ -136,8 +184,9 @@ const std::vector<Feature>& features() {
           k = min(k, cap / max(0.5 * s, 1e-9));  // the disk's cap on its radius
           vec2 au = part.cell.xy * k / size, av = part.cell.zw * k / size;
           vec2 shift = float(i) * vec2(0.41421356, 0.61803399);
-          if (fss_part_count >= 8)
-            shift += vec2(angle * 0.15915494, fss_ign(FSS_NOISE_COORD + vec2(5.588238)));
+#if FSS_PART_COUNT >= 8
+          shift += vec2(angle * 0.15915494, fss_ign(FSS_NOISE_COORD + vec2(5.588238)));
+#endif
           float lit = 0.0;
           for (int t = 0; t < kTaps; ++t) {
             vec2 q = 2.0 * fract(shift + (float(t) + 0.5) * vec2(0.7548776662, 0.5698402910)) - 1.0;

@@ -375,7 +375,12 @@ struct Renderer::Impl {
     std::vector<gl::ShaderSource> files = {
         "src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl",
         {"the techniques' widest kernel (techniques/technique.h)",
-         fmt::format("const float fss_max_kernel_fraction = {:.9g};\n", kMaxKernelFraction)}};
+         fmt::format("const float fss_max_kernel_fraction = {:.9g};\n", kMaxKernelFraction)},
+        // The programs are built again whenever the part count changes (build_shadowing), so
+        // a technique may choose its code by it at compile time: on llvmpipe a branch on the
+        // uniform fss_part_count made both sides cost (smooth_visibility's blocker search).
+        {"the part count the programs are built for",
+         fmt::format("#define FSS_PART_COUNT {}\n", maps->count())}};
     if (std::string g = technique->generated_glsl(); !g.empty())
       files.emplace_back(technique->name() + " technique's generated GLSL", std::move(g));
     for (auto& f : technique->shader_files()) files.push_back(f);
