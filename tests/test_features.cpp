@@ -313,6 +313,83 @@ TEST(FuzzyFeatures, SmoothVisibilityEndsAreExactOnTheSphere) {
   EXPECT_GT(between, 100);
 }
 
+// A sphere point whose tangent plane has the whole light behind it sees none of it: every part
+// is skipped as exactly blocked (LightPart::sub_light_reach), so 1 - smooth_visibility is
+// exactly 1 there, with no taps that could reach lit texels past the silhouette. Here they are
+// the crescent of the sphere's top facing away from a light low at its side.
+TEST(FuzzyFeatures, SmoothVisibilityIsExactlyZeroWhereTheLightIsBehindTheSurface) {
+  fss::test::gl_context();
+  const int size = 96;
+  const float light = 0.4f, radius = 0.25f;
+  fss::Scene s = fss::test::sphere_over_plane(size, 0.5f, radius, light, 4, "fuzzy", 0.4f);
+  const glm::vec3 lc(1.2f, 0.9f, 0.0f);
+  s.lights[0].center = lc;
+  s.render.technique_options.set(
+      "fis", (std::filesystem::path(FSS_SOURCE_DIR) / "fis/smooth-visibility.fll").string());
+  fss::Frame f = fss::Renderer(s).render();
+  const glm::vec3 centre(0.0f, 0.5f, 0.0f);
+  const float ball = 0.5f * std::sqrt(2.0f) * light;  // holds the whole square light
+  int behind = 0;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const glm::vec3 q = fss::test::plane_point(x, y, size, 0.4f);
+      const float r2 = q.x * q.x + q.z * q.z;
+      if (r2 > 0.9f * radius * radius) continue;  // off the rim, where pixels mix
+      const glm::vec3 P(q.x, centre.y + std::sqrt(radius * radius - r2), q.z);
+      const glm::vec3 N = (P - centre) / radius;
+      if (glm::dot(N, lc - P) > -ball - 0.01f) continue;
+      ++behind;
+      const std::size_t i = static_cast<std::size_t>(y) * size + x;
+      EXPECT_EQ(f.shadow[i], 1.0f) << "pixel " << x << "," << y;
+    }
+  std::printf("sphere pixels with the light behind them: %d\n", behind);
+  EXPECT_GT(behind, 30);
+}
+
+// Each part's sub_light_reach is a ball about it that holds its whole cell of the light: the
+// cells tile the light, so every point of the light lies within some part's reach, and for a
+// Rect light it is the cell's farthest corner (the half diagonal for a centred part). Points
+// are 0, Directional parts unknown (negative).
+TEST(FuzzyFeatures, EveryPartsReachHoldsItsCell) {
+  for (const auto type : {fss::Light::Type::Rect, fss::Light::Type::Disk})
+    for (const auto pattern : {fss::Light::Pattern::Grid, fss::Light::Pattern::Jittered})
+      for (const int n : {4, 6, 16}) {
+        SCOPED_TRACE(::testing::Message() << int(type) << " " << int(pattern) << " " << n);
+        fss::Light light;
+        light.type = type;
+        light.pattern = pattern;
+        light.center = glm::vec3(0.3f, 1.5f, -0.2f);
+        light.normal = glm::vec3(0.0f, -1.0f, 0.0f);
+        light.size = glm::vec2(0.9f, 0.4f);
+        light.radius = 0.35f;
+        const auto parts = fss::split_light(light, n);
+        for (const auto& p : parts) {
+          ASSERT_GT(p.sub_light_reach, 0.0f);
+          // No wider than the light itself.
+          EXPECT_LE(p.sub_light_reach, type == fss::Light::Type::Rect ? glm::length(light.size) : 2.0f * light.radius);
+          if (type == fss::Light::Type::Rect && pattern == fss::Light::Pattern::Grid)
+            EXPECT_NEAR(p.sub_light_reach, glm::length(p.sub_light_u + p.sub_light_v), 1e-5f);
+        }
+        for (int j = 0; j < 41; ++j)
+          for (int i = 0; i < 41; ++i) {
+            const float a = (i + 0.5f) / 41.0f * 2.0f - 1.0f, b = (j + 0.5f) / 41.0f * 2.0f - 1.0f;
+            if (type == fss::Light::Type::Disk && a * a + b * b > 1.0f) continue;
+            const glm::vec3 q = light.center + (type == fss::Light::Type::Rect
+                                                    ? glm::vec3(0.5f * light.size.x * a, 0.0f, 0.5f * light.size.y * b)
+                                                    : glm::vec3(light.radius * a, 0.0f, light.radius * b));
+            bool held = false;
+            for (const auto& p : parts) held = held || glm::length(q - p.position) <= p.sub_light_reach;
+            ASSERT_TRUE(held) << i << "," << j;
+          }
+      }
+  fss::Light point;
+  point.type = fss::Light::Type::Point;
+  EXPECT_EQ(fss::split_light(point, 1)[0].sub_light_reach, 0.0f);
+  fss::Light sun;
+  sun.type = fss::Light::Type::Directional;
+  EXPECT_LT(fss::split_light(sun, 4)[0].sub_light_reach, 0.0f);
+}
+
 // smooth_visibility filters a Rect light's part over its cell (LightPart::sub_light_u, _v):
 // the cells, each the rectangle of its half axes around its part, tile the light exactly, so
 // that the parts' filtered shadows tile the convolution with the whole light. Disk parts carry

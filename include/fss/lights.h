@@ -27,6 +27,10 @@ struct LightPart {
   // sub-light's true shape; zero where the cell is no rectangle (Disk's curved cells, Points,
   // Directional). The smooth_visibility feature filters over this rectangle where it is set.
   glm::vec3 sub_light_u{0.0f}, sub_light_v{0.0f};
+  // Radius of a ball about `position` that holds the part's whole cell of the light (world
+  // units): 0 for a point, negative where it is not known (Directional). A point whose tangent
+  // plane has the whole ball behind it cannot see any of the cell (smooth_visibility).
+  float sub_light_reach = -1.0f;
 };
 
 // The parts of one light with `n` parts (n is ignored for Point; Points gives one part per

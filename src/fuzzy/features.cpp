@@ -63,6 +63,13 @@ const std::vector<Feature>& features() {
     bool persp = part.origin.w == 1.0;
     float s = part.color.w;
     float w = part.forward.w;
+    // Exactly blocked behind the point's tangent plane (fss_part_behind), without the search
+    // and filter: there every search tap meets the object's near side, and the filter ran to
+    // find about the same 0 (less where it reached lit texels past the silhouette).
+    if (fss_part_behind(i, P, N)) {
+      total += w;
+      continue;
+    }
     vec2 uv;
     float ref, zr, v = 1.0;
     bool projected = fss_project(i, P, N, uv, ref, zr);

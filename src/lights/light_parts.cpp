@@ -66,6 +66,12 @@ std::vector<glm::vec2> stratified(int cols, int rows, bool jitter, unsigned seed
   return out;
 }
 
+// The corner of cell k of stratified()'s grid (row-major, in [-1, 1]^2) nearest (-1, -1).
+glm::vec2 cell_corner(std::size_t k, int cols, int rows) {
+  const int i = static_cast<int>(k) % cols, j = static_cast<int>(k) / cols;
+  return {static_cast<float>(i) / cols * 2.0f - 1.0f, static_cast<float>(j) / rows * 2.0f - 1.0f};
+}
+
 }  // namespace
 
 LightPart light_centre_part(const Light& light) {
@@ -126,11 +132,19 @@ std::vector<LightPart> split_light(const Light& light, int n) {
     case Light::Type::Rect: {
       int cols, rows;
       grid_shape(n, light.size.x / light.size.y, cols, rows);
-      for (glm::vec2 s : stratified(cols, rows, jitter, light.seed)) {
+      const auto cells = stratified(cols, rows, jitter, light.seed);
+      for (std::size_t k = 0; k < cells.size(); ++k) {
+        const glm::vec2 s = cells[k];
         LightPart p = base;
         p.position = light.center + u * (0.5f * light.size.x * s.x) + v * (0.5f * light.size.y * s.y);
         p.sub_light_u = u * (0.5f * light.size.x / static_cast<float>(cols));
         p.sub_light_v = v * (0.5f * light.size.y / static_cast<float>(rows));
+        // The farthest corner of its cell (a jittered part lies anywhere inside it).
+        const glm::vec2 lo = cell_corner(k, cols, rows), hi = lo + glm::vec2(2.0f / cols, 2.0f / rows);
+        for (glm::vec2 c : {lo, hi, glm::vec2(lo.x, hi.y), glm::vec2(hi.x, lo.y)})
+          p.sub_light_reach = std::max(
+              p.sub_light_reach, glm::length(glm::vec2(0.5f * light.size.x * (c.x - s.x),
+                                                       0.5f * light.size.y * (c.y - s.y))));
         parts.push_back(p);
       }
       break;
@@ -138,10 +152,26 @@ std::vector<LightPart> split_light(const Light& light, int n) {
     case Light::Type::Disk: {
       int cols, rows;
       grid_shape(n, 1.0f, cols, rows);
-      for (glm::vec2 s : stratified(cols, rows, jitter, light.seed)) {
-        glm::vec2 d = concentric_disk(s) * light.radius;
+      const auto cells = stratified(cols, rows, jitter, light.seed);
+      for (std::size_t k = 0; k < cells.size(); ++k) {
+        glm::vec2 d = concentric_disk(cells[k]) * light.radius;
         LightPart p = base;
         p.position = light.center + u * d.x + v * d.y;
+        // The cell's image under the concentric map is bounded by the image of its edges (the
+        // map is continuous and one-to-one), so its farthest point from the part lies on them:
+        // 32 points per edge, and a margin of the distance between neighbouring points.
+        const glm::vec2 lo = cell_corner(k, cols, rows), ext(2.0f / cols, 2.0f / rows);
+        constexpr int kSteps = 32;
+        for (int e = 0; e < 4; ++e)
+          for (int t = 0; t <= kSteps; ++t) {
+            const float a = static_cast<float>(t) / kSteps;
+            const glm::vec2 c = lo + ext * (e == 0 ? glm::vec2(a, 0.0f) : e == 1 ? glm::vec2(a, 1.0f)
+                                            : e == 2 ? glm::vec2(0.0f, a) : glm::vec2(1.0f, a));
+            p.sub_light_reach = std::max(p.sub_light_reach, glm::length(concentric_disk(c) * light.radius - d));
+          }
+        // Between two of those points the farthest distance can exceed theirs by at most half
+        // the image of one step, and concentric_disk's derivatives stay below 1.6 (radius 1).
+        p.sub_light_reach += 1.5708f * light.radius * std::max(ext.x, ext.y) / kSteps;
         parts.push_back(p);
       }
       break;
@@ -170,6 +200,7 @@ std::vector<LightPart> split_light(const Light& light, int n) {
   for (auto& p : parts) {
     p.weight = w;
     p.sub_light_size = sub;
+    if (light.type == Light::Type::Point || light.type == Light::Type::Points) p.sub_light_reach = 0.0f;
   }
   return parts;
 }

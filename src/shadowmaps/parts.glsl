@@ -6,7 +6,9 @@ struct FssPart {
   vec4 forward;     // xyz: unit view axis of the shadow camera; w: the part's weight
   vec4 params;      // x: near, y: far, z: texel size per unit depth (perspective) or texel
                     // size (orthographic), w: length that normalises distances of an
-                    // orthographic part (the casters' bounding diameter)
+                    // orthographic part (the casters' bounding diameter); for a perspective
+                    // part the radius about origin that holds its sub-light (negative:
+                    // unknown; LightPart::sub_light_reach)
   vec4 color;       // rgb: linear colour of the light it belongs to; w: the width of the
                     // part's sub-light (world units; per unit distance if orthographic)
   vec4 cell;        // a rectangular sub-light's half axes in the part's view plane (xy, zw;

@@ -125,7 +125,7 @@ PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size, f
   g.view_proj = proj * view;
   g.origin = glm::vec4(part.position, 1.0f);
   g.forward = glm::vec4(fwd, part.weight);
-  g.params = glm::vec4(n, f, 2.0f * half / size, 0.0f);
+  g.params = glm::vec4(n, f, 2.0f * half / size, part.sub_light_reach);
   // The sub-light's rectangle seen from the part: its axes' components across the view (the
   // component along the view axis moves no lookup, to first order).
   const glm::mat3 r(view);

@@ -16,7 +16,8 @@ struct PartGpu {
   glm::mat4 view_proj;
   glm::vec4 origin;   // xyz position / eye, w 1 perspective, 0 orthographic
   glm::vec4 forward;  // xyz view axis, w weight
-  glm::vec4 params;   // near, far, texel size (per unit depth if perspective), ortho norm
+  glm::vec4 params;   // near, far, texel size (per unit depth if perspective); ortho norm,
+                      // or a perspective part's LightPart::sub_light_reach
   glm::vec4 color;    // rgb light colour, w the part's sub-light width (LightPart)
   // A rectangular sub-light's half axes (LightPart::sub_light_u, _v) in the part's view: xy
   // the first's view x and y, zw the second's (world units); zero for other parts.

@@ -134,16 +134,30 @@ bool fss_blocker_nearest(int i, vec2 uv, float ref, inout float zmax) {
   return true;
 }
 
+// True where the tangent plane of P (normal N) has part i's whole sub-light behind it (the
+// ball of radius params.w about a perspective part, PartGpu): every ray from the sub-light to
+// P meets P's own surface first, as the reference's rays do, so the part is exactly blocked
+// whatever its map says. These are an object's far side from the part, where a map lookup
+// meets the object's near side anyway but a filter reaching past the silhouette does not
+// (docs/fuzzy-system.md, "The far side").
+bool fss_part_behind(int i, vec3 P, vec3 N) {
+  return fss_parts[i].origin.w == 1.0 && fss_parts[i].params.w >= 0.0 &&
+         dot(N, fss_parts[i].origin.xyz - P) <= -fss_parts[i].params.w;
+}
+
 // Visibility of part i from P in [0, 1] (bilinear 2x2 comparison, or the nearest texel), and
 // the linear depth of the blockers among those texels (`blocked` = their bilinear weight).
+// Exactly 0 where the part is behind P's tangent plane (fss_part_behind); the blocker depth is
+// still the map's, so that the distance input keeps its meaning there.
 float fss_part_visibility(int i, vec3 P, vec3 N, out float blocker_depth, out float receiver_depth) {
   vec2 uv;
   float ref;
   bool seen = fss_project(i, P, N, uv, ref, receiver_depth);
   blocker_depth = receiver_depth;
+  const bool behind = fss_part_behind(i, P, N);
   // Outside the part's frustum there is no caster between the point and the part: the
   // frustum was fitted around every caster. Behind the light: lit as well.
-  if (!seen || any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return 1.0;
+  if (!seen || any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return behind ? 0.0 : 1.0;
   vec4 d = textureGather(fss_shadow_maps, vec3(uv, float(i)), 0);
   // The nearest texel is the one of largest bilinear weight.
   vec2 f = fract(uv * vec2(textureSize(fss_shadow_maps, 0).xy) - 0.5);
@@ -159,7 +173,7 @@ float fss_part_visibility(int i, vec3 P, vec3 N, out float blocker_depth, out fl
                    fss_linear_depth(i, d.w));
     blocker_depth = dot(w * (1.0 - lit), zb) / wb;
   }
-  return vis;
+  return behind ? 0.0 : vis;
 }
 
 // Normalised distance between a point and its blocker along a part (docs/fuzzy-system.md):
