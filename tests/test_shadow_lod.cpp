@@ -241,8 +241,10 @@ void expect_tight_fit(const LightPart& part) {
     EXPECT_GT(ndc.z, -1.0f);  // between the near and far planes
     EXPECT_LT(ndc.z, 1.0f);
   }
-  // The texel per unit depth is what the frustum's width says (square texels).
-  EXPECT_EQ(tight.params.x, sphere.params.x);
+  // The near plane moves up to the nearest vertex (1% short of it, the ndc check above), never
+  // beyond the sphere's; a box's corners lie well inside its sphere from a point part.
+  EXPECT_GE(tight.params.x, sphere.params.x);
+  if (!part.directional) EXPECT_GT(tight.params.x, 1.05f * sphere.params.x);
   EXPECT_EQ(tight.params.w, sphere.params.w);
 }
 

@@ -23,6 +23,7 @@ glm::vec3 any_perpendicular(const glm::vec3& d) {
 // False when a vertex is not in front of the part (then only the sphere can be used).
 struct Bounds2 {
   glm::vec2 lo{std::numeric_limits<float>::max()}, hi{std::numeric_limits<float>::lowest()};
+  float near = std::numeric_limits<float>::max();  // the nearest vertex's depth along the axis
 };
 bool project_bounds(const glm::mat4& view, bool perspective, const std::vector<glm::vec3>& points,
                     float min_depth, Bounds2& b) {
@@ -34,6 +35,7 @@ bool project_bounds(const glm::mat4& view, bool perspective, const std::vector<g
     const glm::vec2 q = perspective ? glm::vec2(v.x, v.y) / z : glm::vec2(v.x, v.y);
     b.lo = glm::min(b.lo, q);
     b.hi = glm::max(b.hi, q);
+    b.near = std::min(b.near, z);
   }
   return true;
 }
@@ -49,11 +51,15 @@ void square_around(const Bounds2& b, int size, glm::vec2& centre, float& half) {
 // Replaces the square (centre c, half-width `half`) by the one around the casters' projection
 // where that is smaller, and gives the share of the final square the projection's bounding
 // rectangle covers (0 when the casters cannot be projected).
+// `near`, when given, is raised to just before the nearest caster vertex.
 void tighten(const glm::mat4& view, bool perspective, const std::vector<glm::vec3>& points,
-             float min_depth, int size, glm::vec2& c, float& half, float& coverage) {
+             float min_depth, int size, glm::vec2& c, float& half, float& coverage,
+             float* near = nullptr) {
   coverage = 0.0f;
   Bounds2 b;
   if (!project_bounds(view, perspective, points, min_depth, b)) return;
+  // 1% short of the vertex, so that clipping never takes a caster's nearest point.
+  if (near) *near = std::max(*near, 0.99f * b.near);
   glm::vec2 tc;
   float th;
   square_around(b, size, tc, th);
@@ -119,7 +125,11 @@ PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size, f
   }
   float half = std::tan(half_angle);  // tangent of the frustum's half-width
   glm::mat4 view = glm::lookAt(part.position, part.position + fwd, any_perpendicular(fwd));
-  if (outside) tighten(view, true, casters.points, 0.5f * n, size, c, half, cover);
+  // The near plane at the casters' nearest vertex rather than their sphere's: it sets the
+  // blocker search's reach (smooth_visibility searches the sub-light's cone through the near
+  // plane, (s / 2) (d_r - d_near) / d_near), which the sphere of casters far apart (a sphere
+  // and a box, analytic_overlap) or of a box (its corners) made needlessly wide.
+  if (outside) tighten(view, true, casters.points, 0.5f * n, size, c, half, cover, &n);
   glm::mat4 proj = glm::frustum((c.x - half) * n, (c.x + half) * n, (c.y - half) * n,
                                 (c.y + half) * n, n, f);
   g.view_proj = proj * view;
