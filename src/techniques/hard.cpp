@@ -12,6 +12,9 @@ class Hard final : public Technique {
       LightPart p = light_centre_part(scene.lights[i]);
       p.light_index = static_cast<int>(i);
       p.weight = scene.lights[i].intensity;
+      // A point: where it lies behind the point's tangent plane the part is exactly blocked
+      // (fss_part_behind), as for any part whose reach is known.
+      if (!p.directional) p.sub_light_reach = 0.0f;
       parts.push_back(p);
     }
     float total = 0.0f;
