@@ -723,12 +723,18 @@ TEST(ShadowRegion, SkippingTheLitReceiverChangesNoPixel) {
   }
 }
 
-TEST(ShadowRegion, BoundsHoldTheShadowAndRefuseLightsBelowTheCasters) {
-  Receiver plane;
-  plane.size = {10.0f, 10.0f};
+// The casters of the shadow-region tests: a 0.4 m box whose centre is 0.5 m over the plane.
+CasterBounds box_over_plane() {
   const Mesh box = make_box(glm::vec3(0.4f));
   CasterBounds b{glm::vec3(0.0f, 0.5f, 0.0f), 0.35f, {}};
   for (glm::vec3 p : box.positions) b.points.push_back(p + glm::vec3(0.0f, 0.5f, 0.0f));
+  return b;
+}
+
+TEST(ShadowRegion, BoundsHoldTheShadowAndRefuseLightsBelowTheCasters) {
+  Receiver plane;
+  plane.size = {10.0f, 10.0f};
+  const CasterBounds b = box_over_plane();
   LightPart part;
   part.position = {0.5f, 2.0f, 0.0f};
   part.sub_light_size = 0.2f;
@@ -754,6 +760,46 @@ TEST(ShadowRegion, BoundsHoldTheShadowAndRefuseLightsBelowTheCasters) {
   EXPECT_FALSE(receiver_shadow_region(plane, {g}, b, -1.0f, 1.5f, r));
 }
 
+// Every point of the light casts its shadow inside the region, also where a part does not sit
+// at its cell's centre (a jittered light: a cell's far corner can be a whole cell diagonal from
+// its part) and where the light is tilted, so that a cell's corner leaves the cube of 0.75
+// times the sub-light width around its part. The region takes the ball that holds each part's
+// cell (LightPart::sub_light_reach) where that is wider; with the cube alone 11184 of these
+// corner shadows fell outside.
+TEST(ShadowRegion, HoldsTheShadowOfEveryPointOfAJitteredTiltedLight) {
+  Receiver plane;
+  plane.size = {10.0f, 10.0f};
+  const CasterBounds b = box_over_plane();
+  Light light;
+  light.type = Light::Type::Rect;
+  light.pattern = Light::Pattern::Jittered;
+  light.center = {0.4f, 2.0f, 0.1f};
+  light.normal = glm::normalize(glm::vec3(0.35f, -1.0f, 0.25f));
+  light.size = {0.9f, 0.9f};
+  glm::vec3 u, v;
+  light_axes(light.normal, u, v);
+  int outside = 0;
+  for (const int n : {2, 3, 4, 6, 9, 16})
+    for (unsigned seed = 1; seed < 40; ++seed) {
+      light.seed = seed;
+      std::vector<PartGpu> parts;
+      for (const LightPart& p : split_light(light, n)) parts.push_back(fit_part(p, b, 512));
+      ShadowRegion r;
+      // No filter reach and no normal offset: the bilinear 2 texels are all the margin.
+      ASSERT_TRUE(receiver_shadow_region(plane, parts, b, 0.0f, 0.0f, r));
+      for (int j = 0; j <= 30; ++j)
+        for (int i = 0; i <= 30; ++i) {
+          const glm::vec3 L = light.center + u * (light.size.x * (i / 30.0f - 0.5f)) +
+                              v * (light.size.y * (j / 30.0f - 0.5f));
+          for (const glm::vec3& X : b.points) {
+            const glm::vec3 P = L + (X - L) * (L.y / (L.y - X.y));
+            const glm::vec2 q(glm::dot(P - r.origin, r.u), glm::dot(P - r.origin, r.v));
+            outside += q.x < r.lo.x || q.y < r.lo.y || q.x > r.hi.x || q.y > r.hi.y;
+          }
+        }
+    }
+  EXPECT_EQ(outside, 0);
+}
 
 // A viewer's technique switch (Renderer::set_technique): the picture is the one a renderer made
 // with that technique gives, the meshes are not uploaded again, and a bad switch changes nothing.

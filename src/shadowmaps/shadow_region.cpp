@@ -44,7 +44,11 @@ bool receiver_shadow_region(const Receiver& receiver, const std::vector<PartGpu>
     margin = std::max(margin, part.params.z * depth);
   };
   for (const PartGpu& part : parts) {
-    const float half = 0.75f * part.color.w;  // a ball of the sub-light width holds its square
+    // A cube that holds the part's sub-light: 0.75 times its width holds a square cell centred
+    // on the part; the ball that holds its actual cell (params.w, LightPart::sub_light_reach)
+    // is wider for an elongated cell, a jittered part (up to a cell diagonal from its cell's
+    // far corner) and a Disk's curved cells.
+    const float half = std::max(0.75f * part.color.w, part.origin.w > 0.5f ? part.params.w : 0.0f);
     if (part.origin.w > 0.5f) {
       // A positional part: its sub-light's bounding box corners, each above every box corner.
       const glm::vec3 c(part.origin);

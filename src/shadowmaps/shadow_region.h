@@ -2,8 +2,9 @@
 // Where on a plane receiver any shadow can fall: outside that region every light part is seen
 // with certainty, so the receiver's pass skips the technique there (docs/rendering.md, "Lit
 // without a lookup"). The region is bounded conservatively:
-//   - every shadow ray starts on a part's sub-light (a ball of the part's sub-light width around
-//     its position, or a cone of directions that wide for a directional part) and crosses the
+//   - every shadow ray starts on a part's sub-light (inside a cube around its position of 0.75
+//     times the sub-light width, or of the radius of the ball that holds its cell where that
+//     is more; a cone of directions that wide for a directional part) and crosses the
 //     casters' bounding box; a central or parallel projection is projective, so the shadows of
 //     the box from the sub-lights lie in the convex hull of the projections of the box's corners
 //     from the corners of the sub-lights' bounding boxes;
