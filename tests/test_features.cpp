@@ -314,36 +314,42 @@ TEST(FuzzyFeatures, SmoothVisibilityEndsAreExactOnTheSphere) {
 }
 
 // A sphere point whose tangent plane has the whole light behind it sees none of it: every part
-// is skipped as exactly blocked (LightPart::sub_light_reach), so 1 - smooth_visibility is
-// exactly 1 there, with no taps that could reach lit texels past the silhouette. Here they are
-// the crescent of the sphere's top facing away from a light low at its side.
+// is exactly blocked (fss_part_behind, LightPart::sub_light_reach), so the shadow is exactly 1
+// there, with no taps that could reach lit texels past the silhouette: smooth_visibility (fis
+// smooth-visibility.fll renders 1 - smooth_visibility), averaging, and the peers whose one part
+// stands for the whole light (PCF, PCSS: the light's bounding ball). Here those points are the
+// crescent of the sphere's top facing away from a light low at its side.
 TEST(FuzzyFeatures, SmoothVisibilityIsExactlyZeroWhereTheLightIsBehindTheSurface) {
   fss::test::gl_context();
   const int size = 96;
   const float light = 0.4f, radius = 0.25f;
-  fss::Scene s = fss::test::sphere_over_plane(size, 0.5f, radius, light, 4, "fuzzy", 0.4f);
-  const glm::vec3 lc(1.2f, 0.9f, 0.0f);
-  s.lights[0].center = lc;
-  s.render.technique_options.set(
-      "fis", (std::filesystem::path(FSS_SOURCE_DIR) / "fis/smooth-visibility.fll").string());
-  fss::Frame f = fss::Renderer(s).render();
-  const glm::vec3 centre(0.0f, 0.5f, 0.0f);
-  const float ball = 0.5f * std::sqrt(2.0f) * light;  // holds the whole square light
-  int behind = 0;
-  for (int y = 0; y < size; ++y)
-    for (int x = 0; x < size; ++x) {
-      const glm::vec3 q = fss::test::plane_point(x, y, size, 0.4f);
-      const float r2 = q.x * q.x + q.z * q.z;
-      if (r2 > 0.9f * radius * radius) continue;  // off the rim, where pixels mix
-      const glm::vec3 P(q.x, centre.y + std::sqrt(radius * radius - r2), q.z);
-      const glm::vec3 N = (P - centre) / radius;
-      if (glm::dot(N, lc - P) > -ball - 0.01f) continue;
-      ++behind;
-      const std::size_t i = static_cast<std::size_t>(y) * size + x;
-      EXPECT_EQ(f.shadow[i], 1.0f) << "pixel " << x << "," << y;
-    }
-  std::printf("sphere pixels with the light behind them: %d\n", behind);
-  EXPECT_GT(behind, 30);
+  for (const char* technique : {"fuzzy", "sampled", "pcf", "pcss"}) {
+    SCOPED_TRACE(technique);
+    fss::Scene s = fss::test::sphere_over_plane(size, 0.5f, radius, light, 4, technique, 0.4f);
+    const glm::vec3 lc(1.2f, 0.9f, 0.0f);
+    s.lights[0].center = lc;
+    if (std::string(technique) == "fuzzy")
+      s.render.technique_options.set(
+          "fis", (std::filesystem::path(FSS_SOURCE_DIR) / "fis/smooth-visibility.fll").string());
+    fss::Frame f = fss::Renderer(s).render();
+    const glm::vec3 centre(0.0f, 0.5f, 0.0f);
+    const float ball = 0.5f * std::sqrt(2.0f) * light;  // holds the whole square light
+    int behind = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const glm::vec3 q = fss::test::plane_point(x, y, size, 0.4f);
+        const float r2 = q.x * q.x + q.z * q.z;
+        if (r2 > 0.9f * radius * radius) continue;  // off the rim, where pixels mix
+        const glm::vec3 P(q.x, centre.y + std::sqrt(radius * radius - r2), q.z);
+        const glm::vec3 N = (P - centre) / radius;
+        if (glm::dot(N, lc - P) > -ball - 0.01f) continue;
+        ++behind;
+        const std::size_t i = static_cast<std::size_t>(y) * size + x;
+        ASSERT_EQ(f.shadow[i], 1.0f) << "pixel " << x << "," << y;
+      }
+    std::printf("%s: sphere pixels with the light behind them: %d\n", technique, behind);
+    EXPECT_GT(behind, 30);
+  }
 }
 
 // Each part's sub_light_reach is a ball about it that holds its whole cell of the light: the
@@ -380,6 +386,8 @@ TEST(FuzzyFeatures, EveryPartsReachHoldsItsCell) {
             bool held = false;
             for (const auto& p : parts) held = held || glm::length(q - p.position) <= p.sub_light_reach;
             ASSERT_TRUE(held) << i << "," << j;
+            // The whole light's ball about its centre (PCF's and PCSS's one part) holds it too.
+            ASSERT_LE(glm::length(q - light.center), fss::light_bounding_radius(light) + 1e-6f);
           }
       }
   fss::Light point;

@@ -33,6 +33,11 @@ struct LightPart {
   float sub_light_reach = -1.0f;
 };
 
+// Radius of the smallest ball about the light's centre part (light_centre_part) that holds the
+// whole light: half a Rect's diagonal, a Disk's radius, the farthest of Points' positions from
+// their centroid, 0 for a Point; negative for a Directional light (no position).
+float light_bounding_radius(const Light& light);
+
 // The parts of one light with `n` parts (n is ignored for Point; Points gives one part per
 // position). Rect and Disk place one part per cell of an area-preserving stratification of the
 // light's surface (grid cells mapped to the disk by Shirley-Chiu's concentric map); Jittered

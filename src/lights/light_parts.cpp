@@ -111,6 +111,22 @@ float light_width(const Light& l) {
   return 0.0f;
 }
 
+float light_bounding_radius(const Light& l) {
+  switch (l.type) {
+    case Light::Type::Rect: return 0.5f * glm::length(l.size);
+    case Light::Type::Disk: return l.radius;
+    case Light::Type::Point: return 0.0f;
+    case Light::Type::Points: {
+      const glm::vec3 c = light_centre_part(l).position;
+      float r = 0.0f;
+      for (const auto& q : l.positions) r = std::max(r, glm::length(q - c));
+      return r;
+    }
+    case Light::Type::Directional: return -1.0f;
+  }
+  return -1.0f;
+}
+
 std::vector<LightPart> split_light(const Light& light, int n) {
   std::vector<LightPart> parts;
   const glm::vec3 normal = glm::normalize(light.normal);

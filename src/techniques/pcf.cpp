@@ -20,6 +20,9 @@ std::vector<LightPart> light_centre_parts(const Scene& scene) {
     LightPart p = light_centre_part(scene.lights[i]);
     p.light_index = static_cast<int>(i);
     p.weight = scene.lights[i].intensity;
+    // The part stands for the whole light (PCSS's search, PCF's blur): the ball that holds it,
+    // for the far-side rule (fss_part_behind).
+    if (!p.directional) p.sub_light_reach = light_bounding_radius(scene.lights[i]);
     total += p.weight;
     parts.push_back(p);
   }
