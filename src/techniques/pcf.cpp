@@ -12,7 +12,6 @@
 
 namespace fss {
 
-// One part per light at its centre, weighted by intensity (as "hard").
 std::vector<LightPart> light_centre_parts(const Scene& scene) {
   std::vector<LightPart> parts;
   float total = 0.0f;

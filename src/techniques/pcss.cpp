@@ -15,9 +15,6 @@
 #include "techniques/technique.h"
 
 namespace fss {
-
-std::vector<LightPart> light_centre_parts(const Scene& scene);
-
 namespace {
 class Pcss final : public Technique {
  public:

@@ -57,4 +57,9 @@ class Technique {
 // Throws InputError for an unknown name or a bad value of one of its keys.
 std::unique_ptr<Technique> make_technique(const std::string& name, const Parameters& options);
 
+// One part per light at its centre, weighted by the lights' intensities (hard, pcf, pcss;
+// defined in pcf.cpp). Each stands for its whole light: its sub_light_reach is the light's
+// bounding ball (light_bounding_radius), for the far-side rule.
+std::vector<LightPart> light_centre_parts(const Scene& scene);
+
 }  // namespace fss
