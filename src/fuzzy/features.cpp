@@ -49,7 +49,11 @@ const std::vector<Feature>& features() {
        // golden angle, so the parts' tap errors do not line up. Every tap lit gives exactly 1
        // for that part, none exactly 0, and the weighted mean keeps both ends.
        R"(const int kTaps = clamp(128 / max(fss_part_count, 1), 16, 64);
-  const int kFirst = min(8, kTaps);  // the search's first round (below)
+  // The search's first round (below): 8 taps, 4 with 8 parts or more, whose sub-lights and
+  // search disks are narrow enough that 4 well-spread taps find what 8 find (16 parts: main
+  // pass 10-30% cheaper on the analytic scenes, receiver penumbra RMSE +0.0000 to +0.0003;
+  // 2 taps raised it by up to 0.008; docs/fuzzy-system.md, "The search in two rounds").
+  const int kFirst = min(FSS_PART_COUNT >= 8 ? 4 : 8, kTaps);
   vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
   float cap = fss_max_kernel_fraction * size.x;  // widest kernel in texels, as pcss
   float angle = 6.2831853 * fss_ign(FSS_NOISE_COORD);
@@ -104,7 +108,13 @@ const std::vector<Feature>& features() {
       float slack = length(dzduv) * reach / size.x;
       vec2 px = uv * size;
       bool inside = all(greaterThanEqual(px - reach, vec2(0.0))) && all(lessThanEqual(px + reach, size));
-      if (bounds.x >= ref + slack) {
+      // Every tap off the map (the whole footprint beyond one of its edges): no caster there,
+      // the search finds nothing, exactly 1, as the taps would say. The part frusta are fitted
+      // to the casters, so much of the shadow region lies off most parts' maps; on llvmpipe
+      // a SIMD block whose lanes are all settled leaves the tap loops after one pass (4
+      // parts: main pass about 5-10% cheaper on the analytic scenes, paired runs).
+      bool off_map = any(lessThan(px + reach, vec2(0.0))) || any(greaterThan(px - reach, size));
+      if (off_map || bounds.x >= ref + slack) {
         v = 1.0;
       } else if (inside && bounds.y < ref - slack) {
         v = 0.0;
