@@ -42,11 +42,11 @@ struct FuzzyTechniqueOptions {
   static std::string default_system(int parts);
   // [render] depth_bounds: whether features that filter the maps (smooth_visibility) build
   // the depth-bounds pyramid and skip the taps where it decides (same answer either way).
-  // "auto" builds it when the image has at least 1/16 as many pixels as one map has texels:
-  // the pyramid reads every texel of every map once, the early outs save about 12 fetches per
-  // pixel and part, and on smaller images the reading costs more than it saves.
+  // "auto" (fss decides) builds it nowhere today: the pyramid reads every texel of every map
+  // once, and since the search's first round and the off-map rule settle most lit parts for
+  // as little, its early outs no longer save what the reading costs (docs/fuzzy-system.md).
   enum class DepthBounds { automatic, on, off } depth_bounds = DepthBounds::automatic;
-  bool use_depth_bounds(int width, int height, int map_size) const;
+  bool use_depth_bounds() const;
   // [render] fis_aov: what the visibility and distance AOVs hold. "paper" (default): m / n
   // and the occluder distance, whatever the system reads; "inputs": the system's own first
   // two inputs in axis order (visibility, then its second feature), which is what

@@ -50,8 +50,7 @@ class Fuzzy final : public Technique {
       reads_bounds = reads_bounds || features()[f].depth_bounds;
       extra_lookups_ += features()[f].extra_lookups_per_part;
     }
-    depth_bounds_ = reads_bounds && options_.use_depth_bounds(scene.render.width, scene.render.height,
-                                                              scene.render.shadow_map_size);
+    depth_bounds_ = reads_bounds && options_.use_depth_bounds();
     std::vector<float> table = fis.bake(size_);
     GLuint t;
     const GLenum target = dims == 3 ? GL_TEXTURE_3D : GL_TEXTURE_2D;
@@ -106,9 +105,12 @@ std::string FuzzyTechniqueOptions::default_system(int parts) {
   return parts < 8 ? "smooth-4" : "smooth-16";
 }
 
-bool FuzzyTechniqueOptions::use_depth_bounds(int width, int height, int map_size) const {
-  if (depth_bounds != DepthBounds::automatic) return depth_bounds == DepthBounds::on;
-  return 16.0 * width * height >= static_cast<double>(map_size) * map_size;
+bool FuzzyTechniqueOptions::use_depth_bounds() const {
+  // "auto" is off: since the search's first round (4 or 8 taps) and the off-map rule settle
+  // the lit parts, the pyramid's 4-fetch early outs save about what its build costs (paired
+  // runs, 2026-12-18: the 1280x720 mesh bench 3-20% faster without it, main pass unchanged;
+  // docs/fuzzy-system.md, "Min-max early outs").
+  return depth_bounds == DepthBounds::on;
 }
 
 int FuzzyTechniqueOptions::default_table_size(int dimensions) {
