@@ -176,6 +176,36 @@ TEST(Eval, DefaultFuzzyBeatsAveragingFourTimesItsParts) {
   EXPECT_EQ(FuzzyTechniqueOptions::default_system(64), "smooth-16");
 }
 
+TEST(Eval, JitteredPartsFilterOverTheirOwnCells) {
+  // A jittered part lies anywhere in its cell of the light, but the sub-light whose penumbra
+  // smooth_visibility filters over is the cell: its search and filter are centred on the
+  // cell's centre (LightPart::sub_light_offset), not on the part. Centred on the part, the
+  // filters of neighbouring parts overlapped and left gaps, and reached past the light's edge:
+  // lit ground darkened 2 pixels away from the penumbra. A small copy of the shipped
+  // analytic_sphere_wide_light (a 1.2 m light, so the cells are wide), 96x72, 1024² maps.
+  test::gl_context();
+  const Scene scene = small_analytic("analytic_sphere_wide_light.toml", 96, 72);
+  const Frame ref = render_reference(scene, {.samples = 400, .seed = 1, .progress = false});
+  auto metrics = [&](int parts, bool jittered) {
+    Scene s = scene;
+    s.render.technique = "fuzzy";
+    s.render.parts = parts;
+    for (Light& l : s.lights) l.pattern = jittered ? Light::Pattern::Jittered : Light::Pattern::Grid;
+    const ShadowMetrics m = compare_shadow(ref, Renderer(s).render());
+    std::printf("fuzzy:%d %s: receiver penumbra RMSE %.4f, largest error 2 px from the penumbra %.4f\n",
+                parts, jittered ? "jittered" : "grid", m.receiver.penumbra_rmse, m.receiver.far_max_error);
+    return m;
+  };
+  const ShadowMetrics grid16 = metrics(16, false), jit16 = metrics(16, true), jit4 = metrics(4, true);
+  // Measured: 16 parts, grid 0.0082, jittered 0.0098 (0.0305 centred on the parts); 4
+  // jittered parts 0.057 (0.114). The largest error away from the penumbra is 0.000 at this
+  // size either way; at the shipped 320x240 with 2048² maps centring on the parts gave up
+  // to 0.095 (docs/fuzzy-system.md, "Jittered parts").
+  EXPECT_LT(jit16.receiver.penumbra_rmse, 1.6 * grid16.receiver.penumbra_rmse);
+  EXPECT_LE(jit16.receiver.far_max_error, 0.02);
+  EXPECT_LE(jit4.receiver.far_max_error, 0.02);
+}
+
 TEST(Eval, FitReducesThePenumbraError) {
   test::gl_context();
   Scene s = test::sphere_over_plane(64, 0.5f, 0.25f, 1.0f, 16, "fuzzy");

@@ -398,6 +398,43 @@ TEST(FuzzyFeatures, EveryPartsReachHoldsItsCell) {
   EXPECT_LT(fss::split_light(sun, 4)[0].sub_light_reach, 0.0f);
 }
 
+TEST(FuzzyFeatures, EveryPartsOffsetPointsAtItsCellsCentre) {
+  // sub_light_offset takes a part to the centre of its cell, where the grid's part sits: a
+  // jittered part plus its offset is the grid part of the same cell, and a grid part's offset
+  // is zero. For a directional light the offset is where the light comes from per unit
+  // distance, against the change of travel direction.
+  for (const auto type : {fss::Light::Type::Rect, fss::Light::Type::Disk, fss::Light::Type::Directional})
+    for (const int n : {4, 6, 16}) {
+      SCOPED_TRACE(::testing::Message() << int(type) << " " << n);
+      fss::Light light;
+      light.type = type;
+      light.center = glm::vec3(0.3f, 1.5f, -0.2f);
+      light.normal = glm::normalize(glm::vec3(0.2f, -1.0f, 0.1f));
+      light.size = glm::vec2(0.9f, 0.4f);
+      light.radius = 0.35f;
+      light.angular_diameter_deg = 8.0f;
+      const auto grid = fss::split_light(light, n);
+      light.pattern = fss::Light::Pattern::Jittered;
+      const auto jittered = fss::split_light(light, n);
+      ASSERT_EQ(grid.size(), jittered.size());
+      double moved = 0.0;
+      for (std::size_t k = 0; k < grid.size(); ++k) {
+        EXPECT_LT(glm::length(grid[k].sub_light_offset), 1e-6f);
+        if (type == fss::Light::Type::Directional) {
+          // The source direction (against travel) of the jittered part, moved by its offset,
+          // is the grid part's, to first order in the small angles.
+          const glm::vec3 src = -jittered[k].direction + jittered[k].sub_light_offset;
+          EXPECT_LT(glm::length(glm::normalize(src) + grid[k].direction), 2e-3f) << k;
+          moved += glm::length(jittered[k].direction - grid[k].direction);
+        } else {
+          EXPECT_LT(glm::length(jittered[k].position + jittered[k].sub_light_offset - grid[k].position), 1e-5f) << k;
+          moved += glm::length(jittered[k].position - grid[k].position);
+        }
+      }
+      EXPECT_GT(moved, 0.0) << "the jitter moved no part";
+    }
+}
+
 // smooth_visibility filters a Rect light's part over its cell (LightPart::sub_light_u, _v):
 // the cells, each the rectangle of its half axes around its part, tile the light exactly, so
 // that the parts' filtered shadows tile the convolution with the whole light. Disk parts carry

@@ -31,6 +31,11 @@ struct LightPart {
   // units): 0 for a point, negative where it is not known (Directional). A point whose tangent
   // plane has the whole ball behind it cannot see any of the cell (smooth_visibility).
   float sub_light_reach = -1.0f;
+  // The centre of the part's cell minus `position` (world units; for a directional part the
+  // offset of the cell's centre direction's source per unit distance, across the travel
+  // direction): zero on a grid, where each part sits at its cell's centre; a jittered part
+  // lies anywhere in its cell, and smooth_visibility centres its filters on the cell.
+  glm::vec3 sub_light_offset{0.0f};
 };
 
 // Radius of the smallest ball about the light's centre part (light_centre_part) that holds the

@@ -98,15 +98,19 @@ const std::vector<Feature>& features() {
       float search = persp ? 0.5 * s * (zr - n) / zr / (part.params.z * n)
                            : 0.5 * s * (zr - n) / part.params.z;
       search = clamp(search, 1.0, cap);
+      // A jittered part lies off its cell's centre (PartGpu::cell_offset, c): the sub-light
+      // is the cell, so both disks are centred where the cell's centre looks the point up, c
+      // times the disk's texels per unit of light offset (radius / (s / 2)). Zero on a grid.
+      vec2 sc = part.cell_offset.xy * (search / max(0.5 * s, 1e-9));  // texels
       // Min-max early outs (depth_bounds.comp): if the whole search footprint (taps plus
       // their bilinear reach) lies in front of the bound, no tap can find a blocker and the
       // part is exactly visible; if it lies wholly behind, every search tap blocks and, since
       // the filter radius never exceeds the search radius (d_b >= d_near), so does every
       // filter tap: exactly 0. Either answer is the one the taps would give, at 4 fetches.
       float reach = search + 1.5;
-      vec2 bounds = fss_use_depth_bounds ? fss_depth_bounds_at(i, uv, reach) : vec2(-1.0, 2.0);
+      vec2 bounds = fss_use_depth_bounds ? fss_depth_bounds_at(i, uv + sc / size, reach) : vec2(-1.0, 2.0);
       float slack = length(dzduv) * reach / size.x;
-      vec2 px = uv * size;
+      vec2 px = uv * size + sc;
       bool inside = all(greaterThanEqual(px - reach, vec2(0.0))) && all(lessThanEqual(px + reach, size));
       // Every tap off the map (the whole footprint beyond one of its edges): no caster there,
       // the search finds nothing, exactly 1, as the taps would say. The part frusta are fitted
@@ -156,7 +160,7 @@ const std::vector<Feature>& features() {
         float kf = persp ? 1.0 / (part.params.z * zr) : 1.0 / part.params.z;
         for (int k = 0; k < kTaps; ++k) {
           if (k == kFirst && !any_blocker) break;
-          vec2 ot = rot * fss_poisson[k] * search;  // the tap's offset, texels
+          vec2 ot = sc + rot * fss_poisson[k] * search;  // the tap's offset, texels
           vec2 o = ot / size;
           float zt = 0.0;
           if (fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zt)) {
@@ -165,8 +169,9 @@ const std::vector<Feature>& features() {
             float kz = (persp ? (zr - zt) / zt : zr - zt) * kf;  // K(zt)
             // The light offset it hides, in the cell's axes (within 1 inside the cell), or
             // against the disk of the sub-light's width; give or take the bilinear reach.
-            bool relevant = cell ? all(lessThanEqual(abs(inv_axes * ot), vec2(kz) + reach))
-                                 : length(ot) <= 0.5 * s * kz + 1.5;
+            vec2 oc = ot - kz * part.cell_offset.xy;  // from where the cell's centre hides
+            bool relevant = cell ? all(lessThanEqual(abs(inv_axes * oc), vec2(kz) + reach))
+                                 : length(oc) <= 0.5 * s * kz + 1.5;
             if (relevant) {
               zb = max(zb, zt);
               found = true;
@@ -179,11 +184,11 @@ const std::vector<Feature>& features() {
         }
 #else
         for (int k = 0; k < kFirst; ++k) {
-          vec2 o = rot * fss_poisson[k] * search / size;
+          vec2 o = (sc + rot * fss_poisson[k] * search) / size;
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
         }
         for (int k = kFirst; found && k < kTaps; ++k) {
-          vec2 o = rot * fss_poisson[k] * search / size;
+          vec2 o = (sc + rot * fss_poisson[k] * search) / size;
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
         }
 #endif
@@ -200,6 +205,7 @@ const std::vector<Feature>& features() {
           float k = (zr - zb) / zb / (part.params.z * zr);
           k = min(k, cap / max(0.5 * s, 1e-9));  // the disk's cap on its radius
           vec2 au = part.cell.xy * k / size, av = part.cell.zw * k / size;
+          vec2 ac = part.cell_offset.xy * k / size;  // the cell's centre (jittered parts)
           vec2 shift = float(i) * vec2(0.41421356, 0.61803399);
 #if FSS_PART_COUNT >= 8
           shift += vec2(angle * 0.15915494, fss_ign(FSS_NOISE_COORD + vec2(5.588238)));
@@ -207,7 +213,7 @@ const std::vector<Feature>& features() {
           float lit = 0.0;
           for (int t = 0; t < kTaps; ++t) {
             vec2 q = 2.0 * fract(shift + (float(t) + 0.5) * vec2(0.7548776662, 0.5698402910)) - 1.0;
-            vec2 o = q.x * au + q.y * av;
+            vec2 o = ac + q.x * au + q.y * av;
             lit += fss_compare_lit(i, uv + o, ref + dot(dzduv, o));
           }
           v = lit / float(kTaps);
@@ -215,8 +221,9 @@ const std::vector<Feature>& features() {
           float wp = persp ? (zr - zb) / zb * s : (zr - zb) * s;
           float radius = clamp(persp ? 0.5 * wp / (part.params.z * zr) : 0.5 * wp / part.params.z, 0.0, cap);
           float lit = 0.0;
+          vec2 cc = part.cell_offset.xy * (radius / max(0.5 * s, 1e-9));  // texels
           for (int k = 0; k < kTaps; ++k) {
-            vec2 o = rot * fss_poisson[k] * radius / size;
+            vec2 o = (cc + rot * fss_poisson[k] * radius) / size;
             lit += fss_compare_lit(i, uv + o, ref + dot(dzduv, o));
           }
           v = lit / float(kTaps);

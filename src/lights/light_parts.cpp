@@ -161,6 +161,8 @@ std::vector<LightPart> split_light(const Light& light, int n) {
           p.sub_light_reach = std::max(
               p.sub_light_reach, glm::length(glm::vec2(0.5f * light.size.x * (c.x - s.x),
                                                        0.5f * light.size.y * (c.y - s.y))));
+        const glm::vec2 mid = 0.5f * (lo + hi) - s;
+        p.sub_light_offset = u * (0.5f * light.size.x * mid.x) + v * (0.5f * light.size.y * mid.y);
         parts.push_back(p);
       }
       break;
@@ -177,6 +179,9 @@ std::vector<LightPart> split_light(const Light& light, int n) {
         // map is continuous and one-to-one), so its farthest point from the part lies on them:
         // 32 points per edge, and a margin of the distance between neighbouring points.
         const glm::vec2 lo = cell_corner(k, cols, rows), ext(2.0f / cols, 2.0f / rows);
+        // The cell's centre: the image of its square's centre (where a grid part sits).
+        const glm::vec2 mid = concentric_disk(lo + 0.5f * ext) * light.radius - d;
+        p.sub_light_offset = u * mid.x + v * mid.y;
         constexpr int kSteps = 32;
         for (int e = 0; e < 4; ++e)
           for (int t = 0; t <= kSteps; ++t) {
@@ -198,10 +203,16 @@ std::vector<LightPart> split_light(const Light& light, int n) {
       int cols, rows;
       grid_shape(n, 1.0f, cols, rows);
       float t = std::tan(glm::radians(0.5f * light.angular_diameter_deg));
-      for (glm::vec2 s : stratified(cols, rows, jitter, light.seed)) {
-        glm::vec2 d = concentric_disk(s) * t;
+      const auto cells = stratified(cols, rows, jitter, light.seed);
+      for (std::size_t k = 0; k < cells.size(); ++k) {
+        glm::vec2 d = concentric_disk(cells[k]) * t;
         LightPart p = base;
         p.direction = glm::normalize(normal + u * d.x + v * d.y);
+        // The cell's centre direction, as an offset of where the light comes from per unit
+        // distance (the source lies against the travel direction).
+        const glm::vec2 mid =
+            concentric_disk(cell_corner(k, cols, rows) + glm::vec2(1.0f / cols, 1.0f / rows)) * t - d;
+        p.sub_light_offset = -(u * mid.x + v * mid.y);
         parts.push_back(p);
       }
       break;

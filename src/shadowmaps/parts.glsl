@@ -13,6 +13,8 @@ struct FssPart {
                     // part's sub-light (world units; per unit distance if orthographic)
   vec4 cell;        // a rectangular sub-light's half axes in the part's view plane (xy, zw;
                     // world units), zero for other parts (shadow_maps.h, PartGpu::cell)
+  vec4 cell_offset; // xy: the centre of the part's cell minus the part, in its view plane
+                    // (world units; per unit distance if orthographic); zero on a grid
 };
 layout(std430, binding = 0) readonly buffer FssParts { FssPart fss_parts[]; };
 

@@ -99,6 +99,8 @@ PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size, f
     g.origin = glm::vec4(eye, 0.0f);
     g.forward = glm::vec4(dir, part.weight);
     g.params = glm::vec4(n, f, 2.0f * half / size, 2.0f * radius);
+    const glm::vec3 co = glm::mat3(view) * part.sub_light_offset;
+    g.cell_offset = glm::vec4(co.x, co.y, 0.0f, 0.0f);
     if (coverage) *coverage = cover;
     return g;
   }
@@ -141,6 +143,8 @@ PartGpu fit_part(const LightPart& part, const CasterBounds& casters, int size, f
   const glm::mat3 r(view);
   const glm::vec3 cu = r * part.sub_light_u, cv = r * part.sub_light_v;
   g.cell = glm::vec4(cu.x, cu.y, cv.x, cv.y);
+  const glm::vec3 co = r * part.sub_light_offset;
+  g.cell_offset = glm::vec4(co.x, co.y, 0.0f, 0.0f);
   if (coverage) *coverage = cover;
   return g;
 }

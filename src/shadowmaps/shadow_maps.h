@@ -22,6 +22,10 @@ struct PartGpu {
   // A rectangular sub-light's half axes (LightPart::sub_light_u, _v) in the part's view: xy
   // the first's view x and y, zw the second's (world units); zero for other parts.
   glm::vec4 cell;
+  // The centre of the part's cell minus the part (LightPart::sub_light_offset) in the part's
+  // view: xy its view x and y (world units; per unit distance for an orthographic part), zw 0.
+  // Zero on a grid; a jittered part's filters are centred on its cell with it.
+  glm::vec4 cell_offset;
 };
 
 // What the parts' frusta must hold: the casters' bounding sphere and, when known, their
