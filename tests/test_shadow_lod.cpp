@@ -317,9 +317,20 @@ TEST(ShadowMapsReuse, CameraOnlyChangesKeepTheMapsLightChangesRedoThem) {
   const Frame again = r.render();
   EXPECT_EQ(r.stats().shadow_passes, 1u);
   // Reused maps: the objects' pixels exactly as before, the receiver's from its cache (the
-  // ReceiverCache tests bound the difference).
-  for (std::size_t i = 0; i < first.shadow.size(); ++i)
-    if (first.mask[i] && first.shadow[i] == 0.0f) ASSERT_LE(again.shadow[i], 0.02f);
+  // ReceiverCache tests bound the difference). Lit stays lit where the pixel and its 8
+  // neighbours were lit: beside a shadowed pixel the cache's bilinear lookup (texels finer
+  // than a pixel) may blend a step of sampled:4's hard edges that lies inside the pixel, an
+  // anti-aliased edge (up to 0.033 here, depending on where the texels fall).
+  for (int y = 1; y + 1 < first.height; ++y)
+    for (int x = 1; x + 1 < first.width; ++x) {
+      bool lit = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::size_t j = static_cast<std::size_t>(y + dy) * first.width + x + dx;
+          lit = lit && first.mask[j] && first.shadow[j] == 0.0f;
+        }
+      if (lit) ASSERT_LE(again.shadow[static_cast<std::size_t>(y) * first.width + x], 0.02f) << x << "," << y;
+    }
   EXPECT_EQ(r.stats().shadow_cache_fills, 1u);
   r.invalidate_shadows();
   r.render();
@@ -797,6 +808,47 @@ TEST(ShadowRegion, HoldsTheShadowOfEveryPointOfAJitteredTiltedLight) {
             outside += q.x < r.lo.x || q.y < r.lo.y || q.x > r.hi.x || q.y > r.hi.y;
           }
         }
+    }
+  EXPECT_EQ(outside, 0);
+}
+
+// A sphere's vertices bound its shadow more tightly than its bounding box's corners (the
+// region projects the casters' own vertices when there are few enough), and every point of
+// the light still casts the sphere's shadow inside: analytic_overlap's region went from 2.07 x
+// 1.64 to 1.71 x 1.23 m with it.
+TEST(ShadowRegion, FewCasterVerticesBoundTheShadowByTheirOwnShadows) {
+  Receiver plane;
+  plane.size = {10.0f, 10.0f};
+  const Mesh sphere = make_sphere(0.2f, 32);
+  CasterBounds by_vertex{glm::vec3(0.0f, 0.5f, 0.0f), 0.2f, {}};
+  for (glm::vec3 p : sphere.positions) by_vertex.points.push_back(p + by_vertex.center);
+  CasterBounds by_box = by_vertex;
+  by_box.points.clear();
+  for (int k = 0; k < 8; ++k)
+    by_box.points.push_back(by_vertex.center + 0.2f * glm::vec3(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1));
+  Light light;
+  light.type = Light::Type::Rect;
+  light.center = {0.4f, 1.6f, 0.1f};
+  light.size = {0.8f, 0.8f};
+  glm::vec3 u, v;
+  light_axes(light.normal, u, v);
+  std::vector<PartGpu> parts;
+  for (const LightPart& p : split_light(light, 16)) parts.push_back(fit_part(p, by_vertex, 512));
+  ShadowRegion tight, loose;
+  ASSERT_TRUE(receiver_shadow_region(plane, parts, by_vertex, 0.0f, 0.0f, tight));
+  ASSERT_TRUE(receiver_shadow_region(plane, parts, by_box, 0.0f, 0.0f, loose));
+  const glm::vec2 a = tight.hi - tight.lo, b = loose.hi - loose.lo;
+  std::printf("sphere's region %.3f x %.3f, its box's %.3f x %.3f\n", a.x, a.y, b.x, b.y);
+  EXPECT_LT(a.x * a.y, 0.8f * b.x * b.y);
+  int outside = 0;
+  for (int j = 0; j <= 30; ++j)
+    for (int i = 0; i <= 30; ++i) {
+      const glm::vec3 L = light.center + u * (light.size.x * (i / 30.0f - 0.5f)) + v * (light.size.y * (j / 30.0f - 0.5f));
+      for (const glm::vec3& X : by_vertex.points) {
+        const glm::vec3 P = L + (X - L) * (L.y / (L.y - X.y));
+        const glm::vec2 q(glm::dot(P - tight.origin, tight.u), glm::dot(P - tight.origin, tight.v));
+        outside += q.x < tight.lo.x || q.y < tight.lo.y || q.x > tight.hi.x || q.y > tight.hi.y;
+      }
     }
   EXPECT_EQ(outside, 0);
 }

@@ -31,6 +31,17 @@ bool receiver_shadow_region(const Receiver& receiver, const std::vector<PartGpu>
     region.lo = region.hi = glm::vec2(0.0f);
     return true;
   }
+  // The points whose shadows are projected: the casters' own vertices where projecting each
+  // from every sub-light corner stays cheap, else the corners of their bounding box. Either
+  // holds the casters in its convex hull, and a central or parallel projection maps the hull
+  // of points to the hull of their shadows, so the bound holds the shadow either way; the
+  // vertices' is tighter (a sphere's shadow, not its box's: analytic_overlap's region 2.07 x
+  // 1.64 -> 1.71 x 1.23 m, two_objects' 2.36 x 2.15 -> 1.32 x 1.31). At most about a million
+  // projections (a few ms of CPU a frame): the bench's meshes keep their box.
+  constexpr std::size_t kMaxProjections = std::size_t(1) << 20;
+  const bool by_vertex = casters.points.size() * parts.size() * 8 <= kMaxProjections;
+  const std::vector<glm::vec3> corners(box, box + 8);
+  const std::vector<glm::vec3>& shadowing = by_vertex ? casters.points : corners;
   glm::vec2 rlo(std::numeric_limits<float>::max()), rhi(std::numeric_limits<float>::lowest());
   float margin = 0.0f;
   auto add = [&](const glm::vec3& P, const PartGpu& part) {
@@ -56,7 +67,7 @@ bool receiver_shadow_region(const Receiver& receiver, const std::vector<PartGpu>
         const glm::vec3 L = c + half * glm::vec3(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
         const float hl = glm::dot(n, L) - plane;
         if (!(hl > top * 1.0001f)) return false;
-        for (const glm::vec3& X : box) {
+        for (const glm::vec3& X : shadowing) {
           const float hx = glm::dot(n, X) - plane;
           add(L + (X - L) * (hl / (hl - hx)), part);
         }
@@ -70,7 +81,7 @@ bool receiver_shadow_region(const Receiver& receiver, const std::vector<PartGpu>
         const glm::vec3 D = dir + half * ((k & 1 ? 1.0f : -1.0f) * a + (k & 2 ? 1.0f : -1.0f) * b);
         const float down = -glm::dot(n, D);
         if (!(down > 1e-4f * glm::length(D))) return false;  // grazing or from below
-        for (const glm::vec3& X : box) {
+        for (const glm::vec3& X : shadowing) {
           const float hx = glm::dot(n, X) - plane;
           add(X + D * (hx / down), part);
         }

@@ -5,9 +5,10 @@
 //   - every shadow ray starts on a part's sub-light (inside a cube around its position of 0.75
 //     times the sub-light width, or of the radius of the ball that holds its cell where that
 //     is more; a cone of directions that wide for a directional part) and crosses the
-//     casters' bounding box; a central or parallel projection is projective, so the shadows of
-//     the box from the sub-lights lie in the convex hull of the projections of the box's corners
-//     from the corners of the sub-lights' bounding boxes;
+//     convex hull of the casters' vertices (or, with many vertices, their bounding box); a
+//     central or parallel projection is projective, so the shadows of that hull from the
+//     sub-lights lie in the convex hull of the projections of its points (the vertices, or the
+//     box's corners) from the corners of the sub-lights' bounding boxes;
 //   - the technique's filters reach a further `reach_texels` texels (measured at the farthest
 //     shadowed point's depth), plus the normal offset and the bilinear footprint.
 #include <vector>
