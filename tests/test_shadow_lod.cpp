@@ -771,6 +771,25 @@ TEST(ShadowRegion, BoundsHoldTheShadowAndRefuseLightsBelowTheCasters) {
   EXPECT_FALSE(receiver_shadow_region(plane, {g}, b, -1.0f, 1.5f, r));
 }
 
+// How many shadows of `points` on the plane y = 0, cast from a 31 x 31 grid of points over a
+// Rect light (its corners and edges included), fall outside the region.
+int shadows_outside(const ShadowRegion& r, const Light& light, const std::vector<glm::vec3>& points) {
+  glm::vec3 u, v;
+  light_axes(light.normal, u, v);
+  int outside = 0;
+  for (int j = 0; j <= 30; ++j)
+    for (int i = 0; i <= 30; ++i) {
+      const glm::vec3 L = light.center + u * (light.size.x * (i / 30.0f - 0.5f)) +
+                          v * (light.size.y * (j / 30.0f - 0.5f));
+      for (const glm::vec3& X : points) {
+        const glm::vec3 P = L + (X - L) * (L.y / (L.y - X.y));
+        const glm::vec2 q(glm::dot(P - r.origin, r.u), glm::dot(P - r.origin, r.v));
+        outside += q.x < r.lo.x || q.y < r.lo.y || q.x > r.hi.x || q.y > r.hi.y;
+      }
+    }
+  return outside;
+}
+
 // Every point of the light casts its shadow inside the region, also where a part does not sit
 // at its cell's centre (a jittered light: a cell's far corner can be a whole cell diagonal from
 // its part) and where the light is tilted, so that a cell's corner leaves the cube of 0.75
@@ -787,8 +806,6 @@ TEST(ShadowRegion, HoldsTheShadowOfEveryPointOfAJitteredTiltedLight) {
   light.center = {0.4f, 2.0f, 0.1f};
   light.normal = glm::normalize(glm::vec3(0.35f, -1.0f, 0.25f));
   light.size = {0.9f, 0.9f};
-  glm::vec3 u, v;
-  light_axes(light.normal, u, v);
   int outside = 0;
   for (const int n : {2, 3, 4, 6, 9, 16})
     for (unsigned seed = 1; seed < 40; ++seed) {
@@ -798,16 +815,7 @@ TEST(ShadowRegion, HoldsTheShadowOfEveryPointOfAJitteredTiltedLight) {
       ShadowRegion r;
       // No filter reach and no normal offset: the bilinear 2 texels are all the margin.
       ASSERT_TRUE(receiver_shadow_region(plane, parts, b, 0.0f, 0.0f, r));
-      for (int j = 0; j <= 30; ++j)
-        for (int i = 0; i <= 30; ++i) {
-          const glm::vec3 L = light.center + u * (light.size.x * (i / 30.0f - 0.5f)) +
-                              v * (light.size.y * (j / 30.0f - 0.5f));
-          for (const glm::vec3& X : b.points) {
-            const glm::vec3 P = L + (X - L) * (L.y / (L.y - X.y));
-            const glm::vec2 q(glm::dot(P - r.origin, r.u), glm::dot(P - r.origin, r.v));
-            outside += q.x < r.lo.x || q.y < r.lo.y || q.x > r.hi.x || q.y > r.hi.y;
-          }
-        }
+      outside += shadows_outside(r, light, b.points);
     }
   EXPECT_EQ(outside, 0);
 }
@@ -830,8 +838,6 @@ TEST(ShadowRegion, FewCasterVerticesBoundTheShadowByTheirOwnShadows) {
   light.type = Light::Type::Rect;
   light.center = {0.4f, 1.6f, 0.1f};
   light.size = {0.8f, 0.8f};
-  glm::vec3 u, v;
-  light_axes(light.normal, u, v);
   std::vector<PartGpu> parts;
   for (const LightPart& p : split_light(light, 16)) parts.push_back(fit_part(p, by_vertex, 512));
   ShadowRegion tight, loose;
@@ -840,17 +846,7 @@ TEST(ShadowRegion, FewCasterVerticesBoundTheShadowByTheirOwnShadows) {
   const glm::vec2 a = tight.hi - tight.lo, b = loose.hi - loose.lo;
   std::printf("sphere's region %.3f x %.3f, its box's %.3f x %.3f\n", a.x, a.y, b.x, b.y);
   EXPECT_LT(a.x * a.y, 0.8f * b.x * b.y);
-  int outside = 0;
-  for (int j = 0; j <= 30; ++j)
-    for (int i = 0; i <= 30; ++i) {
-      const glm::vec3 L = light.center + u * (light.size.x * (i / 30.0f - 0.5f)) + v * (light.size.y * (j / 30.0f - 0.5f));
-      for (const glm::vec3& X : by_vertex.points) {
-        const glm::vec3 P = L + (X - L) * (L.y / (L.y - X.y));
-        const glm::vec2 q(glm::dot(P - tight.origin, tight.u), glm::dot(P - tight.origin, tight.v));
-        outside += q.x < tight.lo.x || q.y < tight.lo.y || q.x > tight.hi.x || q.y > tight.hi.y;
-      }
-    }
-  EXPECT_EQ(outside, 0);
+  EXPECT_EQ(shadows_outside(tight, light, by_vertex.points), 0);
 }
 
 // A viewer's technique switch (Renderer::set_technique): the picture is the one a renderer made

@@ -149,6 +149,7 @@ std::vector<LightPart> split_light(const Light& light, int n) {
       int cols, rows;
       grid_shape(n, light.size.x / light.size.y, cols, rows);
       const auto cells = stratified(cols, rows, jitter, light.seed);
+      const auto centres = stratified(cols, rows, false, light.seed);  // where grid parts sit
       for (std::size_t k = 0; k < cells.size(); ++k) {
         const glm::vec2 s = cells[k];
         LightPart p = base;
@@ -161,7 +162,7 @@ std::vector<LightPart> split_light(const Light& light, int n) {
           p.sub_light_reach = std::max(
               p.sub_light_reach, glm::length(glm::vec2(0.5f * light.size.x * (c.x - s.x),
                                                        0.5f * light.size.y * (c.y - s.y))));
-        const glm::vec2 mid = 0.5f * (lo + hi) - s;
+        const glm::vec2 mid = centres[k] - s;
         p.sub_light_offset = u * (0.5f * light.size.x * mid.x) + v * (0.5f * light.size.y * mid.y);
         parts.push_back(p);
       }
@@ -171,6 +172,7 @@ std::vector<LightPart> split_light(const Light& light, int n) {
       int cols, rows;
       grid_shape(n, 1.0f, cols, rows);
       const auto cells = stratified(cols, rows, jitter, light.seed);
+      const auto centres = stratified(cols, rows, false, light.seed);
       for (std::size_t k = 0; k < cells.size(); ++k) {
         glm::vec2 d = concentric_disk(cells[k]) * light.radius;
         LightPart p = base;
@@ -180,7 +182,7 @@ std::vector<LightPart> split_light(const Light& light, int n) {
         // 32 points per edge, and a margin of the distance between neighbouring points.
         const glm::vec2 lo = cell_corner(k, cols, rows), ext(2.0f / cols, 2.0f / rows);
         // The cell's centre: the image of its square's centre (where a grid part sits).
-        const glm::vec2 mid = concentric_disk(lo + 0.5f * ext) * light.radius - d;
+        const glm::vec2 mid = concentric_disk(centres[k]) * light.radius - d;
         p.sub_light_offset = u * mid.x + v * mid.y;
         constexpr int kSteps = 32;
         for (int e = 0; e < 4; ++e)
@@ -204,14 +206,14 @@ std::vector<LightPart> split_light(const Light& light, int n) {
       grid_shape(n, 1.0f, cols, rows);
       float t = std::tan(glm::radians(0.5f * light.angular_diameter_deg));
       const auto cells = stratified(cols, rows, jitter, light.seed);
+      const auto centres = stratified(cols, rows, false, light.seed);
       for (std::size_t k = 0; k < cells.size(); ++k) {
         glm::vec2 d = concentric_disk(cells[k]) * t;
         LightPart p = base;
         p.direction = glm::normalize(normal + u * d.x + v * d.y);
         // The cell's centre direction, as an offset of where the light comes from per unit
         // distance (the source lies against the travel direction).
-        const glm::vec2 mid =
-            concentric_disk(cell_corner(k, cols, rows) + glm::vec2(1.0f / cols, 1.0f / rows)) * t - d;
+        const glm::vec2 mid = concentric_disk(centres[k]) * t - d;
         p.sub_light_offset = -(u * mid.x + v * mid.y);
         parts.push_back(p);
       }

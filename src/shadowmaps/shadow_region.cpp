@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 
 #include "fss/lights.h"
 
@@ -40,8 +41,8 @@ bool receiver_shadow_region(const Receiver& receiver, const std::vector<PartGpu>
   // projections (a few ms of CPU a frame): the bench's meshes keep their box.
   constexpr std::size_t kMaxProjections = std::size_t(1) << 20;
   const bool by_vertex = casters.points.size() * parts.size() * 8 <= kMaxProjections;
-  const std::vector<glm::vec3> corners(box, box + 8);
-  const std::vector<glm::vec3>& shadowing = by_vertex ? casters.points : corners;
+  const std::span<const glm::vec3> shadowing =
+      by_vertex ? std::span<const glm::vec3>(casters.points) : std::span<const glm::vec3>(box);
   glm::vec2 rlo(std::numeric_limits<float>::max()), rhi(std::numeric_limits<float>::lowest());
   float margin = 0.0f;
   auto add = [&](const glm::vec3& P, const PartGpu& part) {

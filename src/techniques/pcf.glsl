@@ -8,14 +8,9 @@ void fss_technique(vec3 P, vec3 N, out float shadow, out float visibility, out f
     vec2 uv;
     float ref, zr, zb;
     float v = 1.0;
-    if (fss_part_behind(i, P, N)) {
-      // The whole light behind the point's tangent plane: exactly blocked (visibility.glsl).
-      fss_project(i, P, N, uv, ref, zr);
-      v = 0.0;
-      zb = zr;
-    } else if (fss_project(i, P, N, uv, ref, zr)) {
+    // The whole light behind the point's tangent plane: exactly blocked (visibility.glsl).
+    if (!fss_part_blocked_behind(i, P, N, uv, ref, zr, v, zb) && fss_project(i, P, N, uv, ref, zr))
       v = fss_pcf(i, uv, ref, zr, fss_pcf_radius, 16, zb);
-    }
     fss_accum_add(a, i, v, zb, zr);
   }
   fss_accum_end(a, visibility, distance);

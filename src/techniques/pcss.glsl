@@ -21,13 +21,10 @@ void fss_technique(vec3 P, vec3 N, out float shadow, out float visibility, out f
     vec2 uv;
     float ref, zr;
     float v = 1.0, zb = 0.0;
-    if (fss_part_behind(i, P, N)) {
-      // The whole light behind the point's tangent plane: exactly blocked, by the point's own
-      // surface (visibility.glsl; the part's reach is the light's, pcf.cpp), without taps.
-      fss_project(i, P, N, uv, ref, zr);
-      v = 0.0;
-      zb = zr;
-    } else if (fss_project(i, P, N, uv, ref, zr) && ls > 0.0) {
+    // The whole light behind the point's tangent plane: exactly blocked, by the point's own
+    // surface (visibility.glsl; the part's reach is the light's, pcf.cpp), without taps.
+    if (!fss_part_blocked_behind(i, P, N, uv, ref, zr, v, zb) && fss_project(i, P, N, uv, ref, zr) &&
+        ls > 0.0) {
       float n = part.params.x;
       // 1. Search region at the near plane: the light's cone towards P crosses it with width
       //    w_light (zr - n) / zr; a map texel there is params.z * n wide.

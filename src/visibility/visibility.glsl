@@ -145,6 +145,19 @@ bool fss_part_behind(int i, vec3 P, vec3 N) {
          dot(N, fss_parts[i].origin.xyz - P) <= -fss_parts[i].params.w;
 }
 
+// The far-side rule for a technique's own lookups (pcf, pcss): where part i lies behind P's
+// tangent plane (fss_part_behind) it is exactly blocked, v = 0, with the point's own depth as
+// the blocker's (zb = zr, as fss_part_visibility keeps the distance input's meaning), P
+// projected all the same. False elsewhere, v and zb untouched and uv, ref, zr unset.
+bool fss_part_blocked_behind(int i, vec3 P, vec3 N, out vec2 uv, out float ref, out float zr,
+                             inout float v, inout float zb) {
+  if (!fss_part_behind(i, P, N)) return false;
+  fss_project(i, P, N, uv, ref, zr);
+  v = 0.0;
+  zb = zr;
+  return true;
+}
+
 // Visibility of part i from P in [0, 1] (bilinear 2x2 comparison, or the nearest texel), and
 // the linear depth of the blockers among those texels (`blocked` = their bilinear weight).
 // Exactly 0 where the part is behind P's tangent plane (fss_part_behind); the blocker depth is
