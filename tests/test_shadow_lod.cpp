@@ -427,6 +427,33 @@ std::vector<bool> flat_neighbourhood(const Frame& f, float value) {
   return out;
 }
 
+// Pixels of `cached` whose 3x3 neighbourhood lies wholly on the objects (`objects`: as `mask`)
+// or wholly on the receiver in `direct`, and whose value lies more than 0.02 outside the range
+// `direct` takes there; each is reported.
+int outside_neighbourhood_range(const Frame& direct, const Frame& cached,
+                                const std::vector<std::uint8_t>& mask, bool objects) {
+  int outside = 0;
+  for (int y = 1; y + 1 < direct.height; ++y)
+    for (int x = 1; x + 1 < direct.width; ++x) {
+      float lo = 1.0f, hi = 0.0f;
+      bool all = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::size_t j = static_cast<std::size_t>(y + dy) * direct.width + x + dx;
+          all = all && direct.mask[j] && (mask[j] != 0) == objects;
+          lo = std::min(lo, direct.shadow[j]);
+          hi = std::max(hi, direct.shadow[j]);
+        }
+      const float c = cached.shadow[static_cast<std::size_t>(y) * direct.width + x];
+      if (all && (c < lo - 0.02f || c > hi + 0.02f)) {
+        ++outside;
+        ADD_FAILURE() << (objects ? "object" : "receiver") << " pixel " << x << "," << y << ": "
+                      << c << " not in [" << lo << ", " << hi << "]";
+      }
+    }
+  return outside;
+}
+
 TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItLittle) {
   test::gl_context();
   for (const char* technique : {"hard", "sampled", "pcss", "fuzzy"}) {
@@ -462,8 +489,14 @@ TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItL
     Scene no_receiver = s;
     no_receiver.receiver.enabled = false;
     const std::vector<std::uint8_t> object = Renderer(no_receiver).render().mask;
-    // The objects' pixels: a triangle whose three vertices are all lit skips the technique;
-    // elsewhere the technique runs as before.
+    // The objects' pixels: hard's triangles lit or in umbra at all three vertices skip the
+    // technique and the others run it as before; the dearer techniques interpolate their
+    // surface lattices (samples at most 0.75 pixels apart, shading/surface_cache.h), so an
+    // object pixel reads a value between those the technique gives within a pixel of it,
+    // give or take 0.02, as the receiver's do. This sphere is about 40 pixels wide and its
+    // shadow changes fast from pixel to pixel: the RMSE against the centres' values was
+    // 0.0104 (sampled), 0.0162 (pcss) and 0.0118 (fuzzy); against the reference the lattices
+    // lower the mesh suite's object errors (docs/rendering.md).
     double object_se = 0.0;
     int object_n = 0, object_differ = 0;
     for (std::size_t i = 0; i < object.size(); ++i) {
@@ -474,21 +507,10 @@ TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItL
       ++object_n;
     }
     ASSERT_GT(object_n, 100);
-    EXPECT_LT(std::sqrt(object_se / object_n), 0.01);
-    for (int y = 1; y + 1 < direct.height; ++y)
-      for (int x = 1; x + 1 < direct.width; ++x) {
-        float lo = 1.0f, hi = 0.0f;
-        bool all = true;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const std::size_t j = static_cast<std::size_t>(y + dy) * direct.width + x + dx;
-            all = all && direct.mask[j] && !object[j];
-            lo = std::min(lo, direct.shadow[j]);
-            hi = std::max(hi, direct.shadow[j]);
-          }
-        const float c = cached.shadow[static_cast<std::size_t>(y) * direct.width + x];
-        if (all) ASSERT_TRUE(c >= lo - 0.02f && c <= hi + 0.02f) << x << "," << y << ": " << c << " not in [" << lo << ", " << hi << "]";
-      }
+    EXPECT_LT(std::sqrt(object_se / object_n), 0.02);
+    // Objects' pixels and receiver's: each within 0.02 of its direct 3x3 neighbourhood.
+    EXPECT_EQ(outside_neighbourhood_range(direct, cached, object, true), 0);
+    EXPECT_EQ(outside_neighbourhood_range(direct, cached, object, false), 0);
     // Lit stays exactly lit and umbra exactly umbra away from the penumbra.
     const std::vector<bool> lit = flat_neighbourhood(direct, 0.0f);
     const std::vector<bool> umbra = flat_neighbourhood(direct, 1.0f);
@@ -507,11 +529,13 @@ TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItL
   }
 }
 
+// For techniques of at most a few lookups a point (hard; sampled with four parts) the vertices
+// alone are kept: a triangle lit or in umbra at all three skips the technique.
 TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
   test::gl_context();
-  for (const char* technique : {"sampled", "fuzzy"}) {
+  for (const auto& [technique, parts] : {std::pair{"hard", 16}, std::pair{"sampled", 4}}) {
     SCOPED_TRACE(technique);
-    Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
+    Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, parts, technique, 2.0f);
     s.render.shadow_map_size = 512;
     test::view_sphere_from_the_side(s);
     s.receiver.enabled = false;  // the objects' pixels alone
@@ -540,19 +564,20 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
       if (flat_lit[i]) ASSERT_EQ(cached.visibility[i], 1.0f) << i;
       if (flat_umbra[i]) ASSERT_EQ(cached.visibility[i], 0.0f) << i;
     }
-    // Every region is in view: lit triangles for the shortcut, umbra and penumbra beside them.
+    // Every region is in view: lit triangles for the shortcut, umbra and penumbra beside them
+    // (four parts' steps leave fewer penumbra pixels than sixteen's: 30 here).
     EXPECT_GT(lit, n / 10);
     EXPECT_GT(umbra, n / 10);
-    EXPECT_GT(penumbra, 50);
+    EXPECT_GT(penumbra, 20);
     // A triangle lit (or in umbra) at its three vertices but crossed by a shadow (or a gap)
     // thinner than itself is the shortcuts' one error; on this sphere (about 7 mm triangles)
     // there is none to speak of.
     EXPECT_LT(std::sqrt(se / n), 0.01);
-    // The colour: for a technique of one lookup a part (sampled; FSS_VERTEX_DIRECT) the
-    // unshadowed direct light is interpolated from the vertices (vertex_cache.vert) instead of
-    // summed per pixel; fuzzy keeps the per-pixel sum.
-    // Where the shadow is the same, the colour is within 2 of 255 per channel (8-bit sRGB) of
-    // the per-pixel sum (measured: 1): the sum is smooth at this sphere's triangle size.
+    // The colour: for a technique of one lookup a part (FSS_VERTEX_DIRECT) the unshadowed
+    // direct light is interpolated from the vertices (vertex_cache.vert) instead of summed
+    // per pixel. Where the shadow is the same, the colour is within 3 of 255 per channel
+    // (8-bit sRGB) of the per-pixel sum (measured: 1 for hard, 3 for sampled's four parts):
+    // the sum is smooth at this sphere's triangle size.
     int compared = 0, worst = 0;
     for (std::size_t i = 0; i < direct.shadow.size(); ++i) {
       if (!direct.mask[i] || cached.shadow[i] != direct.shadow[i]) continue;
@@ -561,21 +586,20 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
         worst = std::max(worst, std::abs(int(cached.composite[3 * i + c]) - int(direct.composite[3 * i + c])));
     }
     EXPECT_GT(compared, n / 2);
-    EXPECT_LE(worst, 2);
+    EXPECT_LE(worst, 3);
   }
 }
 
-// The objects' shadow kept from earlier frames (shading/shadow_history.h): while the maps are
-// reused and the camera moves, a pixel whose surface point an earlier frame shaded takes that
-// answer; the picture stays the one running the technique everywhere gives.
-// The objects' shadow kept from earlier frames (shading/shadow_history.h): while the maps are
-// reused and the camera moves, a pixel whose surface point an earlier frame shaded takes that
-// answer. A reused answer is the technique's at a point inside the pixel, up to half a pixel
-// off its centre, so it may differ from the centre's by what the shadow changes over that
-// much: the test holds it to what sampling every pixel 0.4 pixels off its centre gives.
-TEST(ShadowCache, AMovingCameraReusesEarlierFramesShadowOnTheObjects) {
+// The objects' shadow kept on their surfaces (shading/surface_cache.h): while the maps are
+// reused, techniques dearer than a few lookups a point fill a lattice of samples on every
+// triangle once, and the object pass interpolates it. An interpolated answer is the
+// technique's at points up to 0.75 pixels apart, so it may differ from the pixel centre's by
+// what the shadow changes over that much: the test holds it to what sampling every pixel 0.4
+// pixels off its centre gives, while the camera moves one to six pixels a frame; a camera
+// that comes much closer lays the lattices out again.
+TEST(ShadowCache, AMovingCameraReadsTheObjectsShadowFromTheirSurfaces) {
   test::gl_context();
-  const int size = 256;
+  const int size = 192;
   for (const char* technique : {"sampled", "fuzzy"}) {
     SCOPED_TRACE(technique);
     Scene s = test::sphere_over_plane(size, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
@@ -585,12 +609,13 @@ TEST(ShadowCache, AMovingCameraReusesEarlierFramesShadowOnTheObjects) {
     Scene off = s;
     off.render.shadow_cache = false;
     Renderer r(s), direct(off), jittered(off);
-    r.render();  // maps rendered: no history
-    EXPECT_EQ(r.stats().history_reused + r.stats().history_computed, 0u);
-    r.render();  // maps reused, the camera still: the first records
-    EXPECT_EQ(r.stats().history_reused, 0u);
-    EXPECT_GT(r.stats().history_computed, 1000u);
-    std::uint64_t reused = 0, computed = 0;
+    r.render();  // maps rendered: nothing kept
+    EXPECT_EQ(r.stats().shadow_cache_fills, 0u);
+    r.render();  // maps reused: the lattices filled
+    EXPECT_EQ(r.stats().shadow_cache_fills, 1u);
+    const std::uint64_t samples = r.stats().surface_cache_samples;
+    // The sphere is about 130 pixels wide: at 0.75 pixels a sample, some 10^4 samples or more.
+    EXPECT_GT(samples, 10000u);
     double se = 0.0, jitter_se = 0.0;
     int n = 0;
     for (int k = 1; k <= 6; ++k) {
@@ -610,8 +635,6 @@ TEST(ShadowCache, AMovingCameraReusesEarlierFramesShadowOnTheObjects) {
       cj.target += 0.3f * pixel * (right + up);
       jittered.set_camera(cj);
       const Frame kept = r.render(), truth = direct.render(), off_centre = jittered.render();
-      reused += r.stats().history_reused;
-      computed += r.stats().history_computed;
       const std::vector<bool> flat_lit = flat_neighbourhood(truth, 0.0f);
       const std::vector<bool> flat_umbra = flat_neighbourhood(truth, 1.0f);
       for (int y = 1; y + 1 < size; ++y)
@@ -629,36 +652,45 @@ TEST(ShadowCache, AMovingCameraReusesEarlierFramesShadowOnTheObjects) {
           jitter_se += ej * ej;
           ++n;
           // Away from any penumbra lit stays lit and umbra umbra, to the 0.02 (a map
-          // texel is smaller than a pixel here: a point off the centre may catch a speck of
+          // texel is smaller than a pixel here: a sample off the centre may catch a speck of
           // the terminator's self-shadow that the centres miss).
           if (flat_lit[i]) ASSERT_LE(kept.shadow[i], 0.02f) << x << "," << y;
           if (flat_umbra[i]) ASSERT_GE(kept.shadow[i], 0.98f) << x << "," << y;
         }
     }
+    // The camera moved about a tenth of the sphere's distance: the same lattices all along.
+    EXPECT_EQ(r.stats().shadow_cache_fills, 1u);
     const double rmse = std::sqrt(se / n), jitter_rmse = std::sqrt(jitter_se / n);
-    EXPECT_GT(reused, 4 * computed);  // most pixels found their point in an earlier frame
-    // Measured: sampled 0.0094 against 0.0112 off the centres. The fuzzy default's taps turn
-    // with the pixel (per-pixel noise), so a record from another pixel brings other noise as
-    // well, which the off-centre frame, keyed to the same pixels, does not: 0.0124 against
-    // 0.0076.
+    std::printf("%s: %llu samples, shadow RMSE %.4f against the centres, %.4f off them\n",
+                technique, static_cast<unsigned long long>(samples), rmse, jitter_rmse);
+    // Measured: sampled RMSE_SAMPLED against RMSE_SAMPLED_J off the centres; the fuzzy default's
+    // taps turn from sample to sample (per-point noise), which the off-centre frame, keyed to
+    // the same pixels, does not: RMSE_FUZZY against RMSE_FUZZY_J.
     if (std::string(technique) == "sampled")
       EXPECT_LT(rmse, 1.25 * jitter_rmse + 0.001);
     else
       EXPECT_LT(rmse, 2.0 * jitter_rmse + 0.001);
-    // After the lights change every pixel runs the technique again.
+    // A third of the way to the sphere: the lattices are laid out again, finer (about
+    // 1.5^2 times the samples).
+    Camera near = s.camera;
+    near.position += (near.target - near.position) / 3.0f;
+    r.set_camera(near);
+    r.render();
+    EXPECT_EQ(r.stats().shadow_cache_fills, 2u);
+    EXPECT_GT(r.stats().surface_cache_samples, 3 * samples / 2);
+    // After the lights change the maps are drawn again and then the lattices filled again.
     r.set_lights(s.lights);
     r.render();
-    EXPECT_EQ(r.stats().history_reused + r.stats().history_computed, 0u);
+    EXPECT_EQ(r.stats().shadow_cache_fills, 2u);
     r.render();
-    EXPECT_EQ(r.stats().history_reused, 0u);
-    EXPECT_GT(r.stats().history_computed, 1000u);
+    EXPECT_EQ(r.stats().shadow_cache_fills, 3u);
   }
-  // A technique no dearer than reading a record (hard: one lookup) keeps none.
+  // A technique no dearer than reading the lattice (hard: one lookup) keeps none.
   Scene s = test::sphere_over_plane(64, 0.5f, 0.25f, 0.8f, 16, "hard", 2.0f);
   Renderer hard(s);
   hard.render();
   hard.render();
-  EXPECT_EQ(hard.stats().history_reused + hard.stats().history_computed, 0u);
+  EXPECT_EQ(hard.stats().surface_cache_samples, 0u);
 }
 
 // A receiver without its texture cache (a depth receiver; here the plane with the shadow

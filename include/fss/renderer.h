@@ -73,9 +73,12 @@ struct RenderStats {
   // (once after each shadow pass whose maps a later frame reused).
   int receiver_cache_w = 0, receiver_cache_h = 0;
   std::uint64_t shadow_cache_fills = 0;
-  // The objects' pixels of the last render() (not draw(), which does not count) that took
-  // their shadow from an earlier frame's record and those that ran the technique, while the
-  // maps are reused (0 and 0 otherwise; pixels the per-vertex cache answered are in neither).
+  // The samples of the objects' surface lattices (shading/surface_cache.h) at their last fill:
+  // while the maps are reused, for techniques dearer than a few lookups a point.
+  std::uint64_t surface_cache_samples = 0;
+  // A depth receiver's pixels of the last render() (not draw(), which does not count) that
+  // took their shadow from an earlier frame's record and those that ran the technique, while
+  // the maps are reused (0 and 0 otherwise).
   std::uint64_t history_reused = 0, history_computed = 0;
   int parts = 0;                      // number of shadow maps (n)
   int shadow_map_size = 0;            // side of each map, texels (after the memory cap)

@@ -216,6 +216,7 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
         // The camera moves a little every frame (an AR view), so that a reused frame is a real
         // camera-only change and not a redraw of the same picture.
         int frame_index = 0;
+        std::uint64_t fills = renderer.stats().shadow_cache_fills;
         const Camera camera0 = scene.camera;
         std::vector<double> wall, shadow, main, gpu;
         // Pass times arrive through timer queries one frame late: the stats after draw k are
@@ -230,7 +231,16 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
           renderer.draw(target.fbo, o.width, o.height);
           glFinish();
           const auto t1 = std::chrono::steady_clock::now();
-          if (timed) wall.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+          const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+          if (timed) wall.push_back(ms);
+          // The frame that filled the caches (the first to reuse the maps), untimed: what a
+          // viewer's first still frame costs once.
+          if (renderer.stats().shadow_cache_fills != fills) {
+            fills = renderer.stats().shadow_cache_fills;
+            spdlog::info("{} {}: caches filled in a {:.0f} ms frame ({} surface samples, {:.0f} MB)",
+                         spec.name, tech, ms, renderer.stats().surface_cache_samples,
+                         renderer.stats().surface_cache_samples * 32.0 / (1 << 20));
+          }
           ++done;
           report(fmt::format("{} {}", spec.name, tech));
         };

@@ -1,16 +1,75 @@
 // Virtual objects: Lambert over the light parts plus ambient, darkened by the technique's
 // shadow (cast by other objects and by themselves).
-#ifdef FSS_OBJECT_HISTORY
-// With the shadow history (while the maps are reused, shadow_history.glsl): its image stores
-// must come from the visible surface only (the depth pre-pass and GL_EQUAL), and the shader
-// writes no depth, so the test may run first.
-layout(early_fragment_tests) in;
-#endif
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec3 v_cached;  // surface.vert: all three vertices lit (x), in umbra (y); distance (z)
 in vec3 v_direct;  // surface.vert: the vertices' unshadowed direct light, while cached
+#ifdef FSS_OBJECT_CACHED
+// While the maps are reused, for techniques dearer than a few lookups (renderer.cpp): every
+// pixel's shadow from its triangle's lattice of samples (shading/surface_cache.h), or from its
+// vertices where the triangle is too small to have one. No technique runs in this variant.
+in vec3 v_vertex_aov;  // surface.vert: the vertices' shadow, visibility, distance
+layout(std430, binding = 2) readonly buffer FssMeshVertices { float fss_mesh_vertices[]; };
+layout(std430, binding = 3) readonly buffer FssMeshIndices { uint fss_mesh_indices[]; };
+layout(std430, binding = 4) readonly buffer FssLatticeMeta { uint fss_lattice_meta[]; };
+layout(std430, binding = 5) readonly buffer FssLattice { vec4 fss_lattice[]; };
+uniform mat4 u_model;
+vec3 fss_mesh_world(uint v) {
+  return (u_model * vec4(fss_mesh_vertices[8u * v], fss_mesh_vertices[8u * v + 1u],
+                         fss_mesh_vertices[8u * v + 2u], 1.0)).xyz;
+}
+// Sample (i, j) of a lattice of R segments: rows of R + 1 - j samples (surface_cache.vert).
+uint fss_lattice_index(uint base, int R, int i, int j) {
+  return base + uint(j * (R + 1) - j * (j - 1) / 2 + i);
+}
+// The shadow, visibility, distance (aov) and unshadowed direct light at P on this side of
+// triangle `tri`: its lattice's samples at the corners of the lattice cell P lies in, weighted
+// by P's barycentric coordinates in that cell (linear across it, as the mesh colours are).
+void fss_surface_cached(int tri, bool front, vec3 P, out vec3 aov, out vec3 direct) {
+  uint m = fss_lattice_meta[2 * tri + (front ? 0 : 1)];
+  if (m == 0u) {  // no lattice: at most kSpacing pixels long, lit or in umbra at all three
+                  // vertices, or facing away
+    aov = v_vertex_aov;
+    direct = v_direct;
+    return;
+  }
+  int R = int(m >> 26u);
+  uint base = m & 0x3FFFFFFu;
+  vec3 p0 = fss_mesh_world(fss_mesh_indices[3 * tri]);
+  vec3 e0 = fss_mesh_world(fss_mesh_indices[3 * tri + 1]) - p0;
+  vec3 e1 = fss_mesh_world(fss_mesh_indices[3 * tri + 2]) - p0;
+  vec3 e2 = P - p0;
+  float d00 = dot(e0, e0), d01 = dot(e0, e1), d11 = dot(e1, e1);
+  float d20 = dot(e2, e0), d21 = dot(e2, e1);
+  float den = max(d00 * d11 - d01 * d01, 1e-30);
+  vec2 b = clamp(vec2(d11 * d20 - d01 * d21, d00 * d21 - d01 * d20) / den, 0.0, 1.0);
+  if (b.x + b.y > 1.0) b /= b.x + b.y;
+  vec2 u = b * float(R);
+  int i = min(int(u.x), R - 1);
+  int j = min(int(u.y), R - 1 - i);
+  vec2 f = u - vec2(i, j);
+  uint a, c, d;
+  vec3 w;
+  if (f.x + f.y <= 1.0 || i + j == R - 1) {
+    // The cell (i, j), (i + 1, j), (i, j + 1); at the lattice's far edge only this one.
+    f = f.x + f.y > 1.0 ? f / (f.x + f.y) : f;
+    a = fss_lattice_index(base, R, i, j);
+    c = fss_lattice_index(base, R, i + 1, j);
+    d = fss_lattice_index(base, R, i, j + 1);
+    w = vec3(1.0 - f.x - f.y, f.x, f.y);
+  } else {
+    // The cell (i + 1, j + 1), (i, j + 1), (i + 1, j).
+    a = fss_lattice_index(base, R, i + 1, j + 1);
+    c = fss_lattice_index(base, R, i, j + 1);
+    d = fss_lattice_index(base, R, i + 1, j);
+    w = vec3(f.x + f.y - 1.0, 1.0 - f.x, 1.0 - f.y);
+  }
+  aov = w.x * fss_lattice[2u * a].xyz + w.y * fss_lattice[2u * c].xyz + w.z * fss_lattice[2u * d].xyz;
+  direct = w.x * fss_lattice[2u * a + 1u].rgb + w.y * fss_lattice[2u * c + 1u].rgb +
+           w.z * fss_lattice[2u * d + 1u].rgb;
+}
+#endif
 uniform vec3 u_albedo;   // linear; the base colour factor
 // The base colour texture, an sRGB texture so that sampling returns linear values (glTF 2.0,
 // 3.9.2: albedo = factor * texture). Untextured objects get a 1x1 white texel: exactly 1.0.
@@ -31,6 +90,15 @@ void main() {
   // normal the vertices were computed with (docs/rendering.md, "The shadow kept while the
   // maps are reused").
   bool cached = u_vertex_cached && front;
+#ifdef FSS_OBJECT_CACHED
+  vec3 aov, direct;
+  fss_surface_cached(gl_PrimitiveID, front, v_world, aov, direct);
+  // Exactly lit and exactly umbra where all three samples are (half the pixels of a lit
+  // object: no rounding may move them).
+  shadow = aov.x >= 0.9999 ? 1.0 : aov.x <= 0.0001 ? 0.0 : aov.x;
+  visibility = aov.y >= 0.9999 ? 1.0 : aov.y <= 0.0001 ? 0.0 : aov.y;
+  distance = aov.z;
+#else
   // The unshadowed direct light: interpolated from the vertices while they are cached (the
   // parts and the surface stay where they were), else summed over the parts here. Only for
   // techniques of at most one lookup a part (FSS_VERTEX_DIRECT, renderer.cpp), where the sum
@@ -56,14 +124,9 @@ void main() {
     visibility = 0.0;
     distance = 0.0;
   } else {
-#ifdef FSS_OBJECT_HISTORY
-    // Earlier frames' answer where one fits (shadow_history.glsl), else the technique; records
-    // are kept on the side whose normal the technique ran with.
-    fss_history_technique(v_world, N, front, shadow, visibility, distance);
-#else
     fss_technique(v_world, N, shadow, visibility, distance);
-#endif
   }
+#endif
   vec3 albedo = u_albedo * texture(u_base_color, v_uv).rgb;
   // Alpha 0: nothing of the background shows through an object (Frame::transmittance).
   o_color = vec4(albedo * (u_ambient + (1.0 - u_ambient) * direct * (1.0 - shadow)), 0.0);

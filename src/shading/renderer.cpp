@@ -22,6 +22,7 @@
 #include "gl/gl_util.h"
 #include "shading/receiver_cache.h"
 #include "shading/shadow_history.h"
+#include "shading/surface_cache.h"
 #include "shadowmaps/caster_lod.h"
 #include "shadowmaps/shadow_maps.h"
 #include "shadowmaps/shadow_region.h"
@@ -108,7 +109,9 @@ int receiver_cache_max_side(int map_size, int width, int height) {
 struct StateGuard {
   static constexpr int kUnits[4] = {0, 1, kBaseColorUnit, kReceiverCacheUnit};  // fss's units
   GLint fbo = 0, read_fbo = 0, program = 0, vao = 0, viewport[4] = {0, 0, 0, 0}, active = 0;
-  GLint ssbo = 0, ssbo0 = 0, ssbo1 = 0, depth_func = GL_LESS, cull_mode = GL_BACK;
+  // Shader storage: the parts (0), the vertex cache (1) and the surface cache's (2-6).
+  static constexpr int kStorageBindings = 7;
+  GLint ssbo = 0, ssbos[kStorageBindings] = {}, depth_func = GL_LESS, cull_mode = GL_BACK;
   // The shadow history's image units and atomic counter binding (shading/shadow_history.h).
   struct ImageUnit {
     GLint name = 0, level = 0, layered = 0, layer = 0, access = GL_READ_ONLY, format = GL_R32F;
@@ -134,8 +137,8 @@ struct StateGuard {
     }
     glActiveTexture(active);
     glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &ssbo);
-    glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, 0, &ssbo0);
-    glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, 1, &ssbo1);
+    for (int b = 0; b < kStorageBindings; ++b)
+      glGetIntegeri_v(GL_SHADER_STORAGE_BUFFER_BINDING, b, &ssbos[b]);
     for (GLuint u = 0; u < 4; ++u) {
       ImageUnit& i = images[u];
       glGetIntegeri_v(GL_IMAGE_BINDING_NAME, u, &i.name);
@@ -174,8 +177,8 @@ struct StateGuard {
       glBindTexture(GL_TEXTURE_2D_ARRAY, tex_array[u]);
     }
     glActiveTexture(active);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ssbo0);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, ssbo1);
+    for (int b = 0; b < kStorageBindings; ++b)
+      glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, ssbos[b]);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, ssbo);
     for (GLuint u = 0; u < 4; ++u) {
       const ImageUnit& i = images[u];
@@ -237,9 +240,10 @@ struct Renderer::Impl {
   // nor counters: with them llvmpipe took 1.26x longer over a reused fuzzy frame (Elephant 106
   // against 84 ms), though the history's branch never ran.
   gl::Program receiver_history_program;
-  // The same for the objects: with the history only while the maps are reused, so that a frame
+  // The objects while their surface cache answers (shading/surface_cache.h): the lattices or
+  // the vertices, no technique in the shader. Only while the maps are reused, so that a frame
   // whose maps were just drawn (the paper's frame) runs the shader it always ran.
-  gl::Program object_history_program;
+  gl::Program object_cached_program;
   // The receiver while its texture cache answers: the cache or lit, no technique in the shader
   // at all. With the technique behind a branch that never ran there, the two-round blocker
   // search (src/fuzzy/features.cpp) made llvmpipe's reused fuzzy frame 1.15-1.2x longer on the
@@ -250,11 +254,13 @@ struct Renderer::Impl {
   // the first frame that reuses them, read from then on until the maps are redrawn. The
   // receiver's over its shadow region, the objects' per vertex (one vec4 a vertex each).
   ReceiverCache receiver_cache;
-  gl::Program cache_program, vertex_cache_program;
+  gl::Program cache_program, vertex_cache_program, surface_cache_program;
   bool cache_fitted = false;
   std::vector<gl::Buffer> vertex_shadow;
   bool vertex_cache_valid = false;
-  ShadowHistory history;  // the objects' per-pixel shadow from earlier frames
+  // The objects' shadow on their surfaces, for techniques dearer than a few lookups a point.
+  SurfaceCache surface_cache;
+  ShadowHistory history;  // a depth receiver's per-pixel shadow from earlier frames
   bool history_counted = false;
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
   int photo_w = 0, photo_h = 0;
@@ -397,7 +403,7 @@ struct Renderer::Impl {
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                        {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}},
                                       object_defines());
-    object_history_program = gl::Program();
+    object_cached_program = gl::Program();
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
     depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
@@ -405,6 +411,7 @@ struct Renderer::Impl {
     // Compiled on the first fill (ensure_cache_programs): a still never needs them.
     cache_program = gl::Program();
     vertex_cache_program = gl::Program();
+    surface_cache_program = gl::Program();
   }
 
   // A variant of the `pass` ("object" or "receiver") shader, compiled on first use into
@@ -439,6 +446,16 @@ struct Renderer::Impl {
     vertex_cache_program = gl::make_program(
         {{GL_VERTEX_SHADER, with_technique("src/shading/vertex_cache.vert")}},
         "#define FSS_NOISE_COORD vec2(float(gl_VertexID % 4096), float(gl_VertexID / 4096))\n");
+    // The surface lattices' samples likewise by their index (declared first: the noise key
+    // needs it).
+    surface_cache_program = gl::make_program(
+        {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+         {GL_FRAGMENT_SHADER, with_technique("src/shading/surface_cache.frag")}},
+        "uniform uint u_sample_base;\n"
+        "uniform int u_fill_width;\n"
+        "#define FSS_FILL_ID (uint(gl_FragCoord.y) * uint(u_fill_width) + uint(gl_FragCoord.x))\n"
+        "#define FSS_NOISE_KEY (u_sample_base + FSS_FILL_ID)\n"
+        "#define FSS_NOISE_COORD vec2(float(FSS_NOISE_KEY % 4096u), float(FSS_NOISE_KEY / 4096u))\n");
   }
 
   void bind_shadowing(GLuint program, const glm::mat4& view_proj) {
@@ -613,6 +630,20 @@ struct Renderer::Impl {
     vertex_cache_valid = true;
   }
 
+  // Every object's surface lattices laid out for the camera at `eye` and filled
+  // (surface_cache.frag, after the vertex cache: the layout reads it).
+  void fill_surface_cache(const SurfaceCache::View& eye) {
+    std::vector<SurfaceCache::Object> list(objects.size());
+    for (std::size_t i = 0; i < objects.size(); ++i)
+      list[i] = {&geometry.items[i].mesh, &objects[i], motion[i], cull[i] == 0,
+                 vertex_shadow[i].get()};
+    surface_cache.layout(list, eye);
+    bind_shadowing(surface_cache_program.get(), glm::mat4(1.0f));
+    surface_cache.fill(surface_cache_program.get(), empty_vao.get(),
+                       [this](GLuint program, std::size_t i) { set_model(program, i); });
+    stats.surface_cache_samples = surface_cache.samples();
+  }
+
   // A motion that mirrors (negative determinant) turns the mesh's winding around.
   GLenum cull_face(std::size_t i) const {
     if (cull[i] == 0 || glm::determinant(glm::mat3(motion[i])) >= 0.0f) return cull[i];
@@ -649,14 +680,29 @@ struct Renderer::Impl {
       ++stats.shadow_passes;
       receiver_cache.invalidate();
       vertex_cache_valid = false;
+      surface_cache.invalidate();
       history.invalidate();
     }
+    glm::mat4 view, proj;
+    camera_matrices(scene.camera, w, h, view, proj);
+    const glm::mat4 vp = proj * view;
     // The maps are reused for the first time: keep the technique's output from now on
     // (cache_fitted already says render.shadow_cache).
     const bool fill_receiver = !fresh_maps && cache_fitted && !receiver_cache.valid();
     const bool fill_vertices =
         !fresh_maps && scene.render.shadow_cache && !vertex_cache_valid && !objects.empty();
-    if (fill_receiver || fill_vertices) {
+    // The objects' surfaces too, for a technique dearer per point than reading them; laid out
+    // again when the camera comes much closer than it was (surface_cache.h).
+    const bool surface_cached = !fresh_maps && scene.render.shadow_cache && !objects.empty() &&
+                                technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
+    // A pixel's world size at unit distance (proj[1][1] is 2 fy / h), or orthographic (w = 1:
+    // proj[1][1] is 2 / the view's height) its world size.
+    const glm::mat4 eye_to_world = glm::inverse(view);
+    const SurfaceCache::View eye{glm::vec3(eye_to_world[3]), 2.0f / (proj[1][1] * h),
+                                 proj[3][3] == 1.0f, glm::normalize(glm::vec3(eye_to_world[2]))};
+    const bool fill_surfaces =
+        surface_cached && (!surface_cache.valid() || surface_cache.needs_layout(eye));
+    if (fill_receiver || fill_vertices || fill_surfaces) {
       ensure_cache_programs();
       cache_timer.begin();
     }
@@ -665,15 +711,16 @@ struct Renderer::Impl {
       receiver_cache.fill(cache_program.get(), empty_vao.get(), region,
                           glm::normalize(scene.receiver.normal));
     }
-    glm::mat4 view, proj;
-    camera_matrices(scene.camera, w, h, view, proj);
-    const glm::mat4 vp = proj * view;
 
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
     // Drawn with the rasteriser off, but a draw needs a complete framebuffer all the same (a
     // headless context's default one is not).
     if (fill_vertices) fill_vertex_cache();
-    if (fill_receiver || fill_vertices) {
+    if (fill_surfaces) {
+      fill_surface_cache(eye);  // its own framebuffer
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
+    }
+    if (fill_receiver || fill_vertices || fill_surfaces) {
       cache_timer.end();
       ++stats.shadow_cache_fills;
     }
@@ -705,11 +752,10 @@ struct Renderer::Impl {
       }
     }
     // Records from earlier frames (shadow_history.h): only while the maps are reused, as the
-    // caches above, and for a technique dearer than a lookup of them. The objects use them,
-    // and the receiver when its texture cache does not answer (a depth receiver). A render()
-    // keeps the AOVs and counts; a draw() keeps only what the composite needs.
-    const bool use_history = !fresh_maps && scene.render.shadow_cache && !objects.empty() &&
-                             technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
+    // caches above, and for a technique dearer than a lookup of them, on a receiver whose
+    // texture cache does not answer (a depth receiver). A render() keeps the AOVs and counts;
+    // a draw() keeps only what the composite needs.
+    const bool use_history = surface_cached && scene.receiver.enabled && !receiver_cache.valid();
     if (use_history) {
       history.ensure(w, h);
       history.begin(offscreen, offscreen);
@@ -781,8 +827,8 @@ struct Renderer::Impl {
     glDisable(GL_BLEND);
     glDepthFunc(GL_EQUAL);
     glDepthMask(GL_FALSE);
-    const GLuint op = use_history ? pass_variant(object_history_program, "object", "HISTORY")
-                                  : object_program.get();
+    const GLuint op = surface_cached ? pass_variant(object_cached_program, "object", "CACHED")
+                                     : object_program.get();
     bind_shadowing(op, vp);
     GLint albedo_loc = glGetUniformLocation(op, "u_albedo");
     const bool vertex_cached = vertex_cache_valid;  // never filled with the cache off
@@ -798,6 +844,7 @@ struct Renderer::Impl {
       set_model(op, i);
       glProgramUniform1i(op, flip_loc, glm::determinant(glm::mat3(motion[i])) < 0.0f);
       if (vertex_cached) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, vertex_shadow[i].get());
+      if (surface_cached) surface_cache.bind(i);
       set_cull(cull_face(i));
       glBindVertexArray(objects[i].vao.get());
       glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
@@ -1000,6 +1047,7 @@ void Renderer::set_object_transform(std::size_t object, const glm::mat4& motion)
   bool casts = false;
   s.vertex_cache_valid = false;  // the moved vertices' shadow, and maybe every other one's
   s.history.invalidate();
+  s.surface_cache.invalidate();
   for (std::size_t i = 0; i < s.geometry.items.size(); ++i) {
     if (s.geometry.items[i].object != object) continue;
     s.motion[i] = motion;

@@ -1,7 +1,7 @@
 // The technique's answers kept from earlier frames while the maps are reused
 // (shading/shadow_history.h): records of (world point, shadow) and (visibility, distance), read
-// from last frame's, written to this frame's. Used by the object pass and by the receiver when
-// its texture cache is off (a depth receiver). Needs the technique's GLSL before it.
+// from last frame's, written to this frame's. Used by the receiver when its texture cache is
+// off (a depth receiver). Needs the technique's GLSL before it.
 uniform bool u_history_aux;    // visibility and distance kept as well (the AOVs are read)
 uniform bool u_history_count;  // count reused and recomputed pixels
 uniform mat4 u_history_view_proj;  // the camera the records to read were written with
@@ -22,7 +22,7 @@ layout(binding = 0, offset = 4) uniform atomic_uint fss_history_computed;
 // pixel's own square; three quarters catch the records that the camera's uneven motion
 // bunches past it (with 0.5, 2-4% of a moving Bunny's pixels found none, with 0.75 about 1%),
 // and since the nearest is taken, the error against the centres' values barely moves
-// (docs/rendering.md, "The objects' shadow kept from earlier frames").
+// (docs/rendering.md, "The objects' shadow kept on their surfaces", last paragraphs).
 const float kHistoryReach = 0.75;
 // And only where the shadow is smooth at the pixel's scale: all four records hold a point of
 // this surface and their answers span at most kHistorySpread. Where the shadow changes faster

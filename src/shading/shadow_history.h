@@ -1,6 +1,7 @@
 #pragma once
-// The objects' shadow kept from earlier frames while the maps are reused (render.shadow_cache):
-// a reverse reprojection cache (Nehab, Sander, Lawrence, Tatarchuk and Isidoro 2007,
+// A receiver's shadow kept from earlier frames while the maps are reused (render.shadow_cache),
+// where its texture cache does not answer (a depth receiver, an unbounded shadow region): a
+// reverse reprojection cache (Nehab, Sander, Lawrence, Tatarchuk and Isidoro 2007,
 // "Accelerating real-time shading with reverse reprojection caching", Graphics Hardware).
 // With the lights and casters still, the technique's answer at a world point does not depend
 // on the camera, so a pixel whose surface point was shaded in an earlier frame can take that
@@ -9,8 +10,8 @@
 // the pixel's scale and the record's point lies on its surface within 0.75 pixels of its centre
 // (shadow_history.glsl), so a reused answer is the technique's value at a point of the pixel's
 // neighbourhood, as a jittered sample would be, and records never drift: a record reused is
-// stored again with its own point (docs/rendering.md, "The objects' shadow kept from earlier
-// frames"). The receiver uses them too where its texture cache does not answer.
+// stored again with its own point (docs/rendering.md, "The objects' shadow kept on their
+// surfaces", whose lattices replaced these records on the objects).
 #include <cstdint>
 
 #include <glm/glm.hpp>

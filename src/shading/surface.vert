@@ -17,6 +17,9 @@ layout(std430, binding = 1) readonly buffer FssVertexShadow { vec4 fss_vertex_sh
 uniform bool u_vertex_cached;
 out vec3 v_cached;
 out vec3 v_direct;
+#ifdef FSS_OBJECT_CACHED
+out vec3 v_vertex_aov;  // object.frag: the vertices' shadow, visibility, distance
+#endif
 // The depth pre-pass (depth_only.frag) and the shading pass must reach exactly the same depths
 // for GL_EQUAL to pass.
 invariant gl_Position;
@@ -27,9 +30,12 @@ void main() {
   v_uv = a_uv;
   vec4 cached = u_vertex_cached ? fss_vertex_shadow[2 * gl_VertexID] : vec4(0.5);
   v_cached = vec3(cached.x == 0.0 ? 1.0 : 0.0, cached.x == 1.0 ? 1.0 : 0.0, cached.z);
-#ifdef FSS_VERTEX_DIRECT
-  // Read only by object.frag's FSS_VERTEX_DIRECT path (renderer.cpp's object_defines, set
-  // for both stages): the other programs spend no fetch on it.
+#ifdef FSS_OBJECT_CACHED
+  v_vertex_aov = cached.xyz;
+#endif
+#if defined(FSS_VERTEX_DIRECT) || defined(FSS_OBJECT_CACHED)
+  // Read only by object.frag's FSS_VERTEX_DIRECT and FSS_OBJECT_CACHED paths (renderer.cpp's
+  // defines, set for both stages): the other programs spend no fetch on it.
   v_direct = u_vertex_cached ? fss_vertex_shadow[2 * gl_VertexID + 1].rgb : vec3(0.0);
 #else
   v_direct = vec3(0.0);

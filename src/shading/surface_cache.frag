@@ -1,0 +1,53 @@
+// Fills the objects' surface lattices (shading/surface_cache.h): one fragment per sample, over
+// a framebuffer without attachments u_fill_width fragments wide (sample k of the draw at
+// fragment (k % width, k / width)), one draw per lattice size and side, as the receiver's
+// texture is filled (on llvmpipe a fill drawn as points took as long). A triangle of lattice
+// size R has (R + 1)(R + 2) / 2 samples at the barycentric points (i/R, j/R), row j
+// holding R + 1 - j of them (Yuksel, Keyser and House 2010, "Mesh colors"); each writes the
+// technique's shadow, visibility and distance and its unshadowed direct light, at the point
+// and with the interpolated normal the object pass sees there.
+layout(std430, binding = 2) readonly buffer FssMeshVertices { float fss_mesh_vertices[]; };
+layout(std430, binding = 3) readonly buffer FssMeshIndices { uint fss_mesh_indices[]; };
+layout(std430, binding = 5) writeonly buffer FssLatticeOut { vec4 fss_lattice_out[]; };
+layout(std430, binding = 6) readonly buffer FssLatticeJobs { uint fss_lattice_jobs[]; };
+uniform mat4 u_model;
+uniform mat3 u_normal_matrix;
+uniform int u_lattice;     // R
+uniform bool u_back;       // the back side: the normal turned round
+uniform uint u_job_base;   // this draw's first triangle in fss_lattice_jobs
+uniform int u_fill_count;  // this draw's samples
+// (u_sample_base, its first sample, and u_fill_width are declared in the preamble: the noise
+// key uses them, as FSS_FILL_ID.)
+vec3 fss_mesh_position(uint v) {
+  return vec3(fss_mesh_vertices[8u * v], fss_mesh_vertices[8u * v + 1u], fss_mesh_vertices[8u * v + 2u]);
+}
+vec3 fss_mesh_normal(uint v) {
+  return vec3(fss_mesh_vertices[8u * v + 3u], fss_mesh_vertices[8u * v + 4u], fss_mesh_vertices[8u * v + 5u]);
+}
+void main() {
+  int R = u_lattice;
+  int S = (R + 1) * (R + 2) / 2;
+  int id = int(FSS_FILL_ID);
+  if (id >= u_fill_count) return;
+  int t = id / S;
+  int s = id - t * S;
+  int i = s, j = 0;
+  while (i > R - j) {
+    i -= R + 1 - j;
+    ++j;
+  }
+  uint tri = fss_lattice_jobs[u_job_base + uint(t)];
+  uint v0 = fss_mesh_indices[3u * tri], v1 = fss_mesh_indices[3u * tri + 1u],
+       v2 = fss_mesh_indices[3u * tri + 2u];
+  vec3 b = vec3(float(R - i - j), float(i), float(j)) / float(R);
+  vec3 p = b.x * fss_mesh_position(v0) + b.y * fss_mesh_position(v1) + b.z * fss_mesh_position(v2);
+  vec3 n = b.x * fss_mesh_normal(v0) + b.y * fss_mesh_normal(v1) + b.z * fss_mesh_normal(v2);
+  vec3 P = (u_model * vec4(p, 1.0)).xyz;
+  vec3 N = normalize(u_normal_matrix * n);
+  if (u_back) N = -N;
+  float shadow, visibility, distance;
+  fss_technique(P, N, shadow, visibility, distance);
+  uint o = u_sample_base + uint(id);
+  fss_lattice_out[2u * o] = vec4(shadow, visibility, distance, 1.0);
+  fss_lattice_out[2u * o + 1u] = vec4(fss_lambert(P, N), 1.0);
+}
