@@ -428,10 +428,11 @@ std::vector<bool> flat_neighbourhood(const Frame& f, float value) {
 }
 
 // Pixels of `cached` whose 3x3 neighbourhood lies wholly on the objects (`objects`: as `mask`)
-// or wholly on the receiver in `direct`, and whose value lies more than 0.02 outside the range
-// `direct` takes there; each is reported.
+// or wholly on the receiver in `direct`, and whose value lies more than `slack` outside the
+// range `direct` takes there; each is reported.
 int outside_neighbourhood_range(const Frame& direct, const Frame& cached,
-                                const std::vector<std::uint8_t>& mask, bool objects) {
+                                const std::vector<std::uint8_t>& mask, bool objects,
+                                float slack = 0.02f) {
   int outside = 0;
   for (int y = 1; y + 1 < direct.height; ++y)
     for (int x = 1; x + 1 < direct.width; ++x) {
@@ -445,7 +446,7 @@ int outside_neighbourhood_range(const Frame& direct, const Frame& cached,
           hi = std::max(hi, direct.shadow[j]);
         }
       const float c = cached.shadow[static_cast<std::size_t>(y) * direct.width + x];
-      if (all && (c < lo - 0.02f || c > hi + 0.02f)) {
+      if (all && (c < lo - slack || c > hi + slack)) {
         ++outside;
         ADD_FAILURE() << (objects ? "object" : "receiver") << " pixel " << x << "," << y << ": "
                       << c << " not in [" << lo << ", " << hi << "]";
@@ -691,6 +692,50 @@ TEST(ShadowCache, AMovingCameraReadsTheObjectsShadowFromTheirSurfaces) {
   hard.render();
   hard.render();
   EXPECT_EQ(hard.stats().surface_cache_samples, 0u);
+}
+
+// A moved and mirrored object (its winding turned round, GL's facing reversed) keeps the right
+// side's lattice: the reused frame reads what running the technique on every pixel gives,
+// within what the lattice's spacing allows.
+TEST(ShadowCache, AMirroredObjectsLatticeMatchesTheDirectFrame) {
+  test::gl_context();
+  Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, "fuzzy", 2.0f);
+  s.render.shadow_map_size = 512;
+  test::view_sphere_from_the_side(s);
+  s.receiver.enabled = false;
+  Scene off = s;
+  off.render.shadow_cache = false;
+  // Mirrored in x about the sphere's centre, moved 5 cm along it and turned a little.
+  const glm::vec3 centre(0.0f, 0.5f, 0.0f);
+  const glm::mat4 motion = glm::translate(glm::mat4(1.0f), centre + glm::vec3(0.05f, 0.0f, 0.0f)) *
+                           glm::rotate(glm::mat4(1.0f), 0.4f, glm::vec3(0.0f, 1.0f, 0.0f)) *
+                           glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f)) *
+                           glm::translate(glm::mat4(1.0f), -centre);
+  Renderer r(s), direct(off);
+  r.set_object_transform(0, motion);
+  direct.set_object_transform(0, motion);
+  r.render();
+  const Frame cached = r.render();  // maps reused: the lattices
+  EXPECT_EQ(r.stats().shadow_cache_fills, 1u);
+  EXPECT_GT(r.stats().surface_cache_samples, 1000u);
+  const Frame truth = direct.render();
+  double se = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < truth.shadow.size(); ++i) {
+    if (!truth.mask[i] || !cached.mask[i]) continue;
+    const double e = cached.shadow[i] - truth.shadow[i];
+    se += e * e;
+    ++n;
+  }
+  ASSERT_GT(n, 1000);
+  // The wrong side's lattice, or none, would be off by the whole shadow (about 0.4).
+  const double rmse = std::sqrt(se / n);
+  std::printf("mirrored sphere: shadow RMSE %.4f against the direct frame\n", rmse);
+  EXPECT_LT(rmse, 0.02);
+  // Within 0.05 of each pixel's direct neighbourhood: the fuzzy default's rotated taps give
+  // every point its own noise of a few hundredths, and the lattice interpolates other points'
+  // (with 0.02, 3 pixels lay 0.024-0.025 outside; the RMSE was 0.0107).
+  EXPECT_EQ(outside_neighbourhood_range(truth, cached, truth.mask, true, 0.05f), 0);
 }
 
 // A receiver without its texture cache (a depth receiver; here the plane with the shadow
