@@ -416,7 +416,8 @@ struct Renderer::Impl {
 
   // A variant of the `pass` ("object" or "receiver") shader, compiled on first use into
   // `program`: src/shading/<pass>.frag with FSS_<PASS>_<WHAT> defined ("HISTORY": with the
-  // shadow history; "CACHED": the receiver from its texture cache alone).
+  // shadow history; "CACHED": the receiver from its texture cache alone, the objects from
+  // their surface lattices and vertices).
   GLuint pass_variant(gl::Program& program, const std::string& pass, const char* what) {
     if (!program) {
       std::string define = pass;
