@@ -12,7 +12,7 @@
 namespace fss {
 
 glm::ivec2 receiver_cache_texels(const glm::vec4& rect, const ShadowRegion& region,
-                                 const std::vector<PartGpu>& parts, int max_side) {
+                                 const std::vector<PartGpu>& parts, int max_side, float min_texel) {
   const glm::vec2 extent(rect.z - rect.x, rect.w - rect.y);
   if (!(extent.x > 0.0f && extent.y > 0.0f) || parts.empty() || max_side < 1) return {0, 0};
   const glm::vec2 mid(0.5f * (rect.x + rect.z), 0.5f * (rect.y + rect.w));
@@ -24,7 +24,7 @@ glm::ivec2 receiver_cache_texels(const glm::vec4& rect, const ShadowRegion& regi
         p.origin.w == 1.0f ? glm::dot(centre - glm::vec3(p.origin), glm::vec3(p.forward)) : 1.0f;
     if (depth > 0.0f) footprint = std::min(footprint, p.params.z * depth);
   }
-  float texel = 0.5f * footprint;
+  float texel = std::max(0.5f * footprint, min_texel);
   // Square texels, each side within max_side.
   texel = std::max({texel, extent.x / max_side, extent.y / max_side});
   if (!(texel > 0.0f) || !std::isfinite(texel)) return {0, 0};
@@ -33,13 +33,13 @@ glm::ivec2 receiver_cache_texels(const glm::vec4& rect, const ShadowRegion& regi
 }
 
 bool ReceiverCache::fit(const ShadowRegion& region, const Receiver& receiver,
-                        const std::vector<PartGpu>& parts, int max_side) {
+                        const std::vector<PartGpu>& parts, int max_side, float min_texel) {
   valid_ = false;
   // Region and receiver share their axes (light_axes of the normal) and origin (receiver.point).
   const glm::vec2 half = 0.5f * receiver.size;
   rect_ = glm::vec4(std::max(region.lo.x, -half.x), std::max(region.lo.y, -half.y),
                     std::min(region.hi.x, half.x), std::min(region.hi.y, half.y));
-  const glm::ivec2 t = receiver_cache_texels(rect_, region, parts, max_side);
+  const glm::ivec2 t = receiver_cache_texels(rect_, region, parts, max_side, min_texel);
   if (t.x == 0) {
     texels_ = t;
     return false;

@@ -18,16 +18,19 @@ namespace fss {
 // The texels of the cache over `rect` (lo.x, lo.y, hi.x, hi.y in the plane's axes): half the
 // smallest footprint on the plane of any part's map texel (measured at the rectangle's centre,
 // before the plane's slant stretches it), so that the bilinear lookup resolves what the maps
-// resolve; each side at most `max_side`, the texels staying square. {0, 0} for an empty rect.
+// resolve, but no smaller than `min_texel` (world units: what the camera can see, below);
+// each side at most `max_side`, the texels staying square. {0, 0} for an empty rect.
 glm::ivec2 receiver_cache_texels(const glm::vec4& rect, const ShadowRegion& region,
-                                 const std::vector<PartGpu>& parts, int max_side);
+                                 const std::vector<PartGpu>& parts, int max_side,
+                                 float min_texel = 0.0f);
 
 class ReceiverCache {
  public:
   // The rectangle to keep: the shadow region clipped to the receiver's extent. False when it
   // is empty (nothing to keep: every receiver pixel is lit).
+  // `min_texel`: the texels need be no finer than that (receiver_cache_texels).
   bool fit(const ShadowRegion& region, const Receiver& receiver,
-           const std::vector<PartGpu>& parts, int max_side);
+           const std::vector<PartGpu>& parts, int max_side, float min_texel = 0.0f);
   // Runs `program` (fullscreen.vert + receiver_cache.frag with the technique bound) over every
   // texel (a core profile draws through a vertex array, here one without attributes):
   // RGBA16F shadow, visibility, distance, 1.

@@ -254,6 +254,8 @@ struct Renderer::Impl {
   // the first frame that reuses them, read from then on until the maps are redrawn. The
   // receiver's over its shadow region, the objects' per vertex (one vec4 a vertex each).
   ReceiverCache receiver_cache;
+  SurfaceCache::View receiver_view;  // the camera the texture was sized for, and its
+  float receiver_nearest = 0.0f;     // distance to the texture's nearest point
   gl::Program cache_program, vertex_cache_program, surface_cache_program;
   bool cache_fitted = false;
   std::vector<gl::Buffer> vertex_shadow;
@@ -631,6 +633,33 @@ struct Renderer::Impl {
     vertex_cache_valid = true;
   }
 
+  // The receiver's texture sized for the camera at `eye`: for a technique dearer than a few
+  // lookups a point its texels need be no finer than the samples of the objects' lattices,
+  // 0.75 pixels where the cached rectangle comes nearest the camera (nor finer than
+  // receiver_cache_texels makes them). A camera far from a large region no longer fills
+  // texels it cannot tell apart: at 1280x720 the default fuzzy's 2048^2 texture took llvmpipe
+  // 4.4 s to fill. The cheap techniques keep the maps' resolution: their fill is cheap, and
+  // their hard steps blur across a texel (hard: shadow RMSE 0.023 against the direct frame
+  // with 0.75-pixel texels at 128 pixels, 0.00002 with the maps').
+  void fit_receiver_cache(const SurfaceCache::View& eye) {
+    const bool dear = technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
+    const glm::vec4 r = receiver_cache.rect();
+    float nearest = 1.0f;
+    if (!eye.orthographic) {
+      const glm::vec3 d = eye.eye - region.origin;
+      const glm::vec2 q(std::clamp(glm::dot(d, region.u), r.x, r.z),
+                        std::clamp(glm::dot(d, region.v), r.y, r.w));
+      nearest = std::max(glm::length(eye.eye - (region.origin + q.x * region.u + q.y * region.v)), 1e-4f);
+    }
+    receiver_cache.fit(region, scene.receiver, maps->parts(),
+                       receiver_cache_max_side(maps->size(), scene.render.width, scene.render.height),
+                       dear ? SurfaceCache::kSpacing * eye.pixel * nearest : 0.0f);
+    receiver_view = eye;
+    receiver_nearest = nearest;
+    stats.receiver_cache_w = receiver_cache.texels().x;
+    stats.receiver_cache_h = receiver_cache.texels().y;
+  }
+
   // Every object's surface lattices laid out for the camera at `eye` and filled
   // (surface_cache.frag, after the vertex cache: the layout reads it).
   void fill_surface_cache(const SurfaceCache::View& eye) {
@@ -687,20 +716,25 @@ struct Renderer::Impl {
     glm::mat4 view, proj;
     camera_matrices(scene.camera, w, h, view, proj);
     const glm::mat4 vp = proj * view;
+    // A pixel's world size at unit distance (proj[1][1] is 2 fy / h), or orthographic (w = 1:
+    // proj[1][1] is 2 / the view's height) its world size.
+    const glm::mat4 eye_to_world = glm::inverse(view);
+    const SurfaceCache::View eye{glm::vec3(eye_to_world[3]), 2.0f / (proj[1][1] * h),
+                                 proj[3][3] == 1.0f, glm::normalize(glm::vec3(eye_to_world[2]))};
     // The maps are reused for the first time: keep the technique's output from now on
-    // (cache_fitted already says render.shadow_cache).
-    const bool fill_receiver = !fresh_maps && cache_fitted && !receiver_cache.valid();
+    // (cache_fitted already says render.shadow_cache); again when the camera has come much
+    // closer than the texture was sized for.
+    const bool fill_receiver =
+        !fresh_maps && cache_fitted &&
+        (!receiver_cache.valid() ||
+         (technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost &&
+          SurfaceCache::moved_too_far(eye, receiver_view, receiver_nearest)));
     const bool fill_vertices =
         !fresh_maps && scene.render.shadow_cache && !vertex_cache_valid && !objects.empty();
     // The objects' surfaces too, for a technique dearer per point than reading them; laid out
     // again when the camera comes much closer than it was (surface_cache.h).
     const bool surface_cached = !fresh_maps && scene.render.shadow_cache && !objects.empty() &&
                                 technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
-    // A pixel's world size at unit distance (proj[1][1] is 2 fy / h), or orthographic (w = 1:
-    // proj[1][1] is 2 / the view's height) its world size.
-    const glm::mat4 eye_to_world = glm::inverse(view);
-    const SurfaceCache::View eye{glm::vec3(eye_to_world[3]), 2.0f / (proj[1][1] * h),
-                                 proj[3][3] == 1.0f, glm::normalize(glm::vec3(eye_to_world[2]))};
     const bool fill_surfaces =
         surface_cached && (!surface_cache.valid() || surface_cache.needs_layout(eye));
     if (fill_receiver || fill_vertices || fill_surfaces) {
@@ -708,6 +742,7 @@ struct Renderer::Impl {
       cache_timer.begin();
     }
     if (fill_receiver) {
+      fit_receiver_cache(eye);
       bind_shadowing(cache_program.get(), glm::mat4(1.0f));
       receiver_cache.fill(cache_program.get(), empty_vao.get(), region,
                           glm::normalize(scene.receiver.normal));

@@ -157,14 +157,13 @@ void SurfaceCache::layout(const std::vector<Object>& objects, const View& view) 
   }
 }
 
-bool SurfaceCache::needs_layout(const View& view) const {
-  if (!laid_out()) return true;
-  // Every triangle lay at least nearest_ away: a move of a quarter of that brings none more
+bool SurfaceCache::moved_too_far(const View& now, const View& then, float nearest) {
+  // Every point lay at least `nearest` away: a move of a quarter of that brings none more
   // than 4/3 closer, and a pixel at most 4/3 smaller keeps the spacing under one pixel. Both
   // turn the direction towards the eye by at most 14.5 degrees (the sides kept, layout()).
-  if (view.orthographic != view_.orthographic || view.pixel < 0.75f * view_.pixel) return true;
-  if (view.orthographic) return glm::dot(view.backward, view_.backward) < 0.968f;  // cos 14.5
-  return glm::length(view.eye - view_.eye) > 0.25f * nearest_;
+  if (now.orthographic != then.orthographic || now.pixel < 0.75f * then.pixel) return true;
+  if (now.orthographic) return glm::dot(now.backward, then.backward) < 0.968f;  // cos 14.5
+  return glm::length(now.eye - then.eye) > 0.25f * nearest;
 }
 
 void SurfaceCache::fill_begin(GLuint program, GLuint empty_vao) {

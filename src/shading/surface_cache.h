@@ -69,7 +69,10 @@ class SurfaceCache {
   }
   // A camera this much closer (or zoomed in) would see the samples more than kSpacing / 0.75
   // pixels apart.
-  bool needs_layout(const View& view) const;
+  bool needs_layout(const View& view) const { return !laid_out() || moved_too_far(view, view_, nearest_); }
+  // The rule: `now` against the view a cache was made for, whose nearest point lay `nearest`
+  // away (also the receiver's texture's, renderer.cpp).
+  static bool moved_too_far(const View& now, const View& then, float nearest);
   // Binds object i's buffers for the object pass (object.frag's FSS_OBJECT_CACHED).
   void bind(std::size_t object) const;
   void invalidate() { valid_ = false; }
