@@ -530,6 +530,44 @@ TEST(ReceiverCache, AReusedFrameReadsTheReceiversShadowFromTheCacheAndChangesItL
   }
 }
 
+// For a technique dearer than a few lookups a point the receiver's texture is sized by what
+// the camera can tell apart (texels no finer than 0.75 pixels at its nearest point) and sized
+// and filled again when the camera comes much closer; a cheap one keeps the maps' resolution
+// whatever the camera does.
+TEST(ReceiverCache, ADearTechniquesTextureFollowsTheCamera) {
+  test::gl_context();
+  for (const char* technique : {"hard", "fuzzy"}) {
+    SCOPED_TRACE(technique);
+    Scene s = test::sphere_over_plane(96, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
+    s.render.shadow_map_size = 512;
+    test::view_sphere_from_the_side(s);
+    const Camera near = s.camera;
+    s.camera.position = s.camera.target + 4.0f * (s.camera.position - s.camera.target);
+    Renderer r(s);
+    r.render();
+    r.render();  // maps reused: the texture filled
+    ASSERT_EQ(r.stats().shadow_cache_fills, 1u);
+    const int far_w = r.stats().receiver_cache_w;
+    ASSERT_GT(far_w, 0);
+    Camera c = s.camera;
+    c.position.x += 0.002f;  // a small move keeps it
+    r.set_camera(c);
+    r.render();
+    EXPECT_EQ(r.stats().shadow_cache_fills, 1u);
+    r.set_camera(near);  // four times closer
+    r.render();
+    if (std::string(technique) == "hard") {
+      EXPECT_EQ(r.stats().shadow_cache_fills, 1u);
+      EXPECT_EQ(r.stats().receiver_cache_w, far_w);
+    } else {
+      // Filled again (with the objects' lattices), with finer texels.
+      std::printf("receiver texture %d texels wide far, %d near\n", far_w, r.stats().receiver_cache_w);
+      EXPECT_EQ(r.stats().shadow_cache_fills, 2u);
+      EXPECT_GT(r.stats().receiver_cache_w, far_w);
+    }
+  }
+}
+
 // For techniques of at most a few lookups a point (hard; sampled with four parts) the vertices
 // alone are kept: a triangle lit or in umbra at all three skips the technique.
 TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
