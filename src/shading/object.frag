@@ -19,7 +19,7 @@ vec3 fss_mesh_world(uint v) {
   return (u_model * vec4(fss_mesh_vertices[8u * v], fss_mesh_vertices[8u * v + 1u],
                          fss_mesh_vertices[8u * v + 2u], 1.0)).xyz;
 }
-// Sample (i, j) of a lattice of R segments: rows of R + 1 - j samples (surface_cache.vert).
+// Sample (i, j) of a lattice of R segments: rows of R + 1 - j samples (surface_cache.frag).
 uint fss_lattice_index(uint base, int R, int i, int j) {
   return base + uint(j * (R + 1) - j * (j - 1) / 2 + i);
 }

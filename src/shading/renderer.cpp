@@ -633,6 +633,12 @@ struct Renderer::Impl {
     vertex_cache_valid = true;
   }
 
+  // A technique dearer per point than reading a cache (ShadowHistory::kLookupCost): while the
+  // maps are reused it gets the objects' lattices and a receiver texture sized by the camera.
+  bool dear_technique() const {
+    return technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
+  }
+
   // The receiver's texture sized for the camera at `eye`: for a technique dearer than a few
   // lookups a point its texels need be no finer than the samples of the objects' lattices,
   // 0.75 pixels where the cached rectangle comes nearest the camera (nor finer than
@@ -642,7 +648,7 @@ struct Renderer::Impl {
   // their hard steps blur across a texel (hard: shadow RMSE 0.023 against the direct frame
   // with 0.75-pixel texels at 128 pixels, 0.00002 with the maps').
   void fit_receiver_cache(const SurfaceCache::View& eye) {
-    const bool dear = technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
+    const bool dear = dear_technique();
     const glm::vec4 r = receiver_cache.rect();
     float nearest = 1.0f;
     if (!eye.orthographic) {
@@ -727,14 +733,13 @@ struct Renderer::Impl {
     const bool fill_receiver =
         !fresh_maps && cache_fitted &&
         (!receiver_cache.valid() ||
-         (technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost &&
-          SurfaceCache::moved_too_far(eye, receiver_view, receiver_nearest)));
+         (dear_technique() && SurfaceCache::moved_too_far(eye, receiver_view, receiver_nearest)));
     const bool fill_vertices =
         !fresh_maps && scene.render.shadow_cache && !vertex_cache_valid && !objects.empty();
     // The objects' surfaces too, for a technique dearer per point than reading them; laid out
     // again when the camera comes much closer than it was (surface_cache.h).
-    const bool surface_cached = !fresh_maps && scene.render.shadow_cache && !objects.empty() &&
-                                technique->lookups_per_point(maps->count()) > ShadowHistory::kLookupCost;
+    const bool surface_cached =
+        !fresh_maps && scene.render.shadow_cache && !objects.empty() && dear_technique();
     const bool fill_surfaces =
         surface_cached && (!surface_cache.valid() || surface_cache.needs_layout(eye));
     if (fill_receiver || fill_vertices || fill_surfaces) {

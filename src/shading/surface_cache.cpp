@@ -1,7 +1,6 @@
 #include "shading/surface_cache.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 
@@ -46,7 +45,9 @@ void SurfaceCache::layout(const std::vector<Object>& objects, const View& view) 
     if (!vertex.empty())
       glGetNamedBufferSubData(ob.vertex_shadow, 0,
                               static_cast<GLsizeiptr>(vertex.size() * sizeof(glm::vec4)), vertex.data());
-    const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(ob.motion)));
+    // A motion that mirrors turns the world winding round: cross(M a, M b) = det(M) M^-T
+    // cross(a, b), so the front's normal is the world edges' cross product times det's sign.
+    const float handed = glm::determinant(glm::mat3(ob.motion)) < 0.0f ? -1.0f : 1.0f;
     const std::size_t n = po.indices.size() / 3;
     ratio[o].resize(n);
     sides[o].resize(n);
@@ -74,12 +75,7 @@ void SurfaceCache::layout(const std::vector<Object>& objects, const View& view) 
       // Which sides may be seen before the next layout: until then the eye moves by at most a
       // quarter of the nearest distance, which turns the direction to any point by at most
       // asin(1/4) = 14.5 degrees; a side facing away by more than 17.5 degrees stays hidden.
-      // (The winding's normal in world space: the normal matrix keeps a mirrored object's
-      // front its own.)
-      const std::array<glm::vec3, 3> q = {ob.mesh->positions[po.indices[3 * t]],
-                                          ob.mesh->positions[po.indices[3 * t + 1]],
-                                          ob.mesh->positions[po.indices[3 * t + 2]]};
-      const glm::vec3 g = normal_matrix * glm::cross(q[1] - q[0], q[2] - q[0]);
+      const glm::vec3 g = handed * glm::cross(p[1] - p[0], p[2] - p[0]);
       const glm::vec3 to_eye = view.orthographic ? view.backward : view.eye - c;
       const float gl = glm::length(g), el = glm::length(to_eye);
       const float facing = gl > 0.0f && el > 0.0f ? glm::dot(g, to_eye) / (gl * el) : 0.0f;
@@ -226,14 +222,6 @@ void SurfaceCache::bind(std::size_t object) const {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kIndicesBinding, po.index_buffer);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kMetaBinding, po.meta.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSamplesBinding, po.samples.get());
-}
-
-std::size_t SurfaceCache::bytes() const {
-  std::size_t b = 0;
-  for (const PerObject& po : objects_)
-    b += static_cast<std::size_t>(po.samples_count) * 32 + po.indices.size() / 3 * 8 +
-         po.indices.size() * 4;
-  return b;
 }
 
 }  // namespace fss

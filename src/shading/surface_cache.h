@@ -79,7 +79,6 @@ class SurfaceCache {
   bool valid() const { return valid_; }
   bool laid_out() const { return !objects_.empty(); }
   std::uint64_t samples() const { return samples_; }
-  std::size_t bytes() const;
 
  private:
   struct Group {  // the triangles of one lattice size and side, filled by one draw
