@@ -86,7 +86,18 @@ const std::vector<Feature>& features() {
     // (the contact line of an object standing on the ground darkened by up to 0.4 with them).
     // The bilinear footprint's half-texel reach along the gradient is taken off as well
     // (Isidoro's texel-footprint bias).
+#ifdef FSS_SURFACE_OFF_MAPS
+    // The receivers are in no map (only the objects cast), so a receiver point cannot shadow
+    // itself and needs no plane bias. Its taps compare with its own depth: a tap stands for a
+    // ray from a shifted light sample to P itself, and what blocks that ray lies in front of P,
+    // not of the plane's depth beside it. With the bias on the ground the penumbra leaned
+    // towards the plane's far side (4 parts: analytic_box_contact 0.0280 -> 0.0195,
+    // analytic_overlap 0.0277 -> 0.0226; docs/fuzzy-system.md, "No plane bias on the
+    // receiver").
+    vec2 dzduv = vec2(0.0);
+#else
     vec2 dzduv = projected ? fss_depth_gradient(i, P, N, uv, ref) : vec2(0.0);
+#endif
     ref -= dot(abs(dzduv), 1.0 / size);
     if (projected) {
       float n = part.params.x;
@@ -158,7 +169,21 @@ const std::vector<Feature>& features() {
         mat2 inv_axes = cell ? inverse(mat2(part.cell.xy, part.cell.zw)) : mat2(1.0);
         vec2 reach = cell ? 1.5 / vec2(length(part.cell.xy), length(part.cell.zw)) : vec2(1.5);
         float kf = persp ? 1.0 / (part.params.z * zr) : 1.0 / part.params.z;
-        for (int k = 0; k < kTaps; ++k) {
+        // The first round only asks whether any of its taps meets a blocker (a gather and
+        // four compares a tap), and the search with its relevance test runs, from the first
+        // tap again, only where one did: on llvmpipe the code inside an `if` costs every lane
+        // of the SIMD block whatever its mask, so the relevance test was paid by every tap of
+        // every part's first round, while a loop whose lanes are all done is left. The same
+        // answers (the search's own first round still decides where it goes on); main pass
+        // about 5% cheaper (analytic scenes, 4 parts, paired). A gather past the map's edge
+        // may detect the edge texels' casters; the search then finds them out of bounds.
+        bool detected = false;
+        for (int k = 0; k < kFirst; ++k) {
+          vec2 o = (sc + rot * fss_poisson[k] * search) / size;
+          vec4 d = textureGather(fss_shadow_maps, vec3(uv + o, float(i)), 0);
+          detected = detected || any(lessThan(d, vec4(ref + dot(dzduv, o))));
+        }
+        for (int k = 0; detected && k < kTaps; ++k) {
           if (k == kFirst && !any_blocker) break;
           vec2 ot = sc + rot * fss_poisson[k] * search;  // the tap's offset, texels
           vec2 o = ot / size;

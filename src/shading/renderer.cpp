@@ -399,7 +399,8 @@ struct Renderer::Impl {
 
   void build_programs() {
     receiver_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}});
+                                         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}},
+                                        kReceiverDefines);
     receiver_history_program = gl::Program();
     receiver_cached_program = gl::Program();
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
@@ -429,10 +430,15 @@ struct Renderer::Impl {
       program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                   {GL_FRAGMENT_SHADER, with_technique(frag.c_str(), history)}},
                                  fmt::format("#define FSS_{}_{} 1\n", define, what) +
-                                     (pass == "object" ? object_defines() : ""));
+                                     (pass == "object" ? object_defines() : kReceiverDefines));
     }
     return program.get();
   }
+
+  // The receiver shaders' (receiver.frag and its cache's fill): the receivers are in no
+  // shadow map (only the objects are casters, scene/geometry.cpp), which a technique may use
+  // (smooth_visibility leaves its plane bias out).
+  static constexpr const char* kReceiverDefines = "#define FSS_SURFACE_OFF_MAPS 1\n";
 
   // The object shaders' choices that depend on the technique: the cached frames' direct light
   // from the vertices (object.frag) for techniques of at most one lookup a part.
@@ -444,7 +450,8 @@ struct Renderer::Impl {
   void ensure_cache_programs() {
     if (cache_program) return;
     cache_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
-                                      {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_cache.frag")}});
+                                      {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_cache.frag")}},
+                                     kReceiverDefines);
     // A vertex has no window position to key the techniques' per-pixel noise to: its index.
     vertex_cache_program = gl::make_program(
         {{GL_VERTEX_SHADER, with_technique("src/shading/vertex_cache.vert")}},
