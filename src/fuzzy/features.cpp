@@ -44,16 +44,39 @@ const std::vector<Feature>& features() {
        // in a wall's upper texels next to its foot and blurs the contact). Poisson taps
        // (regular 2x2 offsets band): 128 / n per part, at least 16 and at most the 64 of the
        // table, so that few parts still take enough samples of their wide penumbrae (4 parts,
-       // 32 taps: receiver penumbra RMSE 0.021 -> 0.011 on analytic_sphere_small_light).
+       // 32 taps: receiver penumbra RMSE 0.021 -> 0.011 on analytic_sphere_small_light); with
+       // fewer than 8 parts at most 20 of them search and 1.5 times as many filter (below).
        // Rotated per pixel by interleaved gradient noise (Jimenez 2014) and per part by the
        // golden angle, so the parts' tap errors do not line up. Every tap lit gives exactly 1
        // for that part, none exactly 0, and the weighted mean keeps both ends.
-       R"(const int kTaps = clamp(128 / max(fss_part_count, 1), 16, 64);
+       R"(// From the uniform part count, not FSS_PART_COUNT: loop bounds known at compile time
+  // get the loops unrolled, and an unrolled filter inside `if (found)` costs every lane on
+  // llvmpipe, where a loop is left once its lanes are done (16 parts: main pass 1.4x as long).
+  const int kTaps = clamp(128 / max(fss_part_count, 1), 16, 64);
   // The search's first round (below): 8 taps, 4 with 8 parts or more, whose sub-lights and
   // search disks are narrow enough that 4 well-spread taps find what 8 find (16 parts: main
   // pass 10-30% cheaper on the analytic scenes, receiver penumbra RMSE +0.0000 to +0.0003;
-  // 2 taps raised it by up to 0.008; docs/fuzzy-system.md, "The search in two rounds").
+  // 2 taps raised it by up to 0.008; docs/fuzzy-system.md, "The search in two rounds"; with 4
+  // parts 4 taps raised the meshes' receivers by up to 0.009, elephant 0.0226 -> 0.0311).
+  // With fewer than 8 parts, whose wide sub-lights each took 32 search taps and 32 filter
+  // taps, the search is what costs: the filter runs only where a blocker was found. A search
+  // of 20 taps and a filter of 48 made the 4-part main pass 10-15% cheaper on the analytic
+  // scenes (docs/fuzzy-system.md, "Taps with few parts").
   const int kFirst = min(FSS_PART_COUNT >= 8 ? 4 : 8, kTaps);
+#if FSS_PART_COUNT < 8
+  const int kSearch = min(kTaps, 20);
+  const int kFilter = min(kTaps + kTaps / 2, 64);
+#else
+  const int kSearch = kTaps;
+  const int kFilter = kTaps;
+#endif
+  // The filters' taps compare the nearest texel (one fetch) where the filter's half-width
+  // is at least this many texels, and take the 2x2 bilinear comparison (a gather: four) where
+  // it is narrower, near a contact, where the taps would otherwise crowd onto a few texels
+  // and step. The fetches are what the filter costs on llvmpipe: with nearest taps the main
+  // pass took 15-25% less on the mesh suite and the analytic scenes (paired), receiver
+  // penumbra RMSE within +0.0004 (docs/fuzzy-system.md, "Nearest-texel filter taps").
+  const float kNearestFrom = 2.0;
   vec2 size = vec2(textureSize(fss_shadow_maps, 0).xy);
   float cap = fss_max_kernel_fraction * size.x;  // widest kernel in texels, as pcss
   float angle = 6.2831853 * fss_ign(FSS_NOISE_COORD);
@@ -119,7 +142,14 @@ const std::vector<Feature>& features() {
       // the filter radius never exceeds the search radius (d_b >= d_near), so does every
       // filter tap: exactly 0. Either answer is the one the taps would give, at 4 fetches.
       float reach = search + 1.5;
+      // Compiled in only where the technique asked for the pyramid (FSS_DEPTH_BOUNDS,
+      // techniques/fuzzy.cpp): behind a uniform its four fetches a part ran on llvmpipe even
+      // with the pyramid off (main pass 3-10% cheaper without them on the analytic scenes).
+#ifdef FSS_DEPTH_BOUNDS
       vec2 bounds = fss_use_depth_bounds ? fss_depth_bounds_at(i, uv + sc / size, reach) : vec2(-1.0, 2.0);
+#else
+      vec2 bounds = vec2(-1.0, 2.0);
+#endif
       float slack = length(dzduv) * reach / size.x;
       vec2 px = uv * size + sc;
       bool inside = all(greaterThanEqual(px - reach, vec2(0.0))) && all(lessThanEqual(px + reach, size));
@@ -136,10 +166,10 @@ const std::vector<Feature>& features() {
       } else {
         float zb = 0.0;  // the relevant blocker nearest the receiver (largest linear depth)
         bool found = false;
-        // The search in two rounds: the first 8 points of the best-candidate sequence cover
+        // The search in two rounds: the first kFirst points of the best-candidate sequence cover
         // the disk evenly, and where none of them meets a blocker the rest are not taken.
         // Most part searches find nothing: outside the part's penumbra, on the lit side of the
-        // objects. A blocker that all 8 miss covers little of the search disk, and less of the
+        // objects. A blocker that they all miss covers little of the search disk, and less of the
         // filter disk inside it, so the part's filtered visibility would have been close to 1.
         // On the analytic scenes the main pass became up to 1.8x faster, receiver penumbra
         // RMSE within +0.0006 (docs/fuzzy-system.md, "The search in two rounds"). With 8
@@ -162,57 +192,74 @@ const std::vector<Feature>& features() {
         // renderer.cpp), since on llvmpipe a branch on the uniform part count costs both sides.
 #if FSS_PART_COUNT < 8
         bool any_blocker = false;
-        float zall = 0.0;
-        // Per part, so that a tap costs a 2x2 product and one division: the cell's axes
+        // Per part, so that a tap costs a 2x2 product and no division: the cell's axes
         // inverted (texels of light offset per texel of map offset, before K), the bilinear
-        // reach in the cell's units, and K's factor 1 / (texel zr).
+        // reach in the cell's units, and K as an affine function of the blocker's window
+        // depth d. K(z) = (zr - z) / (z zr texel) = (1/z - 1/zr) / texel for a perspective
+        // part, and 1/z is affine in d (1/z = 1/n - d (f - n) / (n f)); for a parallel part z
+        // itself is (z = n + d (f - n), K = (zr - z) / texel). So K = ka - kb d, and the
+        // nearest blocker is the largest d, turned into a linear depth once after the loop
+        // (fss_blocker_nearest converted every tap's: with the division in K, two divisions
+        // and the part's near and far loaded again a tap).
         mat2 inv_axes = cell ? inverse(mat2(part.cell.xy, part.cell.zw)) : mat2(1.0);
         vec2 reach = cell ? 1.5 / vec2(length(part.cell.xy), length(part.cell.zw)) : vec2(1.5);
-        float kf = persp ? 1.0 / (part.params.z * zr) : 1.0 / part.params.z;
-        // The first round only asks whether any of its taps meets a blocker (a gather and
-        // four compares a tap), and the search with its relevance test runs, from the first
-        // tap again, only where one did: on llvmpipe the code inside an `if` costs every lane
-        // of the SIMD block whatever its mask, so the relevance test was paid by every tap of
-        // every part's first round, while a loop whose lanes are all done is left. The same
-        // answers (the search's own first round still decides where it goes on); main pass
-        // about 5% cheaper (analytic scenes, 4 parts, paired). A gather past the map's edge
-        // may detect the edge texels' casters; the search then finds them out of bounds.
+        float pn = part.params.x, pf = part.params.y;
+        float ka = persp ? (1.0 / pn - 1.0 / zr) / part.params.z : (zr - pn) / part.params.z;
+        float kb = persp ? (pf - pn) / (pn * pf * part.params.z) : (pf - pn) / part.params.z;
+        // The first round only asks whether any of its taps meets a blocker (the nearest
+        // texel, one fetch and one compare a tap), and the search with its relevance test
+        // runs, from the first tap again, only where one did: on llvmpipe the code inside an
+        // `if` costs every lane of the SIMD block whatever its mask, so the relevance test was
+        // paid by every tap of every part's first round, while a loop whose lanes are all done
+        // is left. The nearest texel of each tap instead of its 2x2 found the same blockers
+        // (receiver penumbra RMSE within 0.0001 on the meshes and the analytic scenes): what
+        // finds a blocker is where the taps lie over the disk, not a texel more beside each.
+        // Main pass 5-10% cheaper (analytic scenes, 4 parts, paired). A tap past the map's
+        // edge reads the edge texel, which may detect a caster there; the search then leaves it
+        // out as out of bounds.
         bool detected = false;
         for (int k = 0; k < kFirst; ++k) {
           vec2 o = (sc + rot * fss_poisson[k] * search) / size;
-          vec4 d = textureGather(fss_shadow_maps, vec3(uv + o, float(i)), 0);
-          detected = detected || any(lessThan(d, vec4(ref + dot(dzduv, o))));
+          float d = textureLod(fss_shadow_maps, vec3(uv + o, float(i)), 0.0).r;  // nearest
+          detected = detected || d < ref + dot(dzduv, o);
         }
-        for (int k = 0; detected && k < kTaps; ++k) {
+        float d_rel = 0.0, d_all = 0.0;  // window depths: the nearest relevant blocker's, any's
+        for (int k = 0; detected && k < kSearch; ++k) {
           if (k == kFirst && !any_blocker) break;
           vec2 ot = sc + rot * fss_poisson[k] * search;  // the tap's offset, texels
           vec2 o = ot / size;
-          float zt = 0.0;
-          if (fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zt)) {
+          vec2 q = uv + o;
+          if (any(lessThan(q, vec2(0.0))) || any(greaterThan(q, vec2(1.0)))) continue;
+          vec4 d = textureGather(fss_shadow_maps, vec3(q, float(i)), 0);
+          // Blocked texels keep their depth, lit ones drop to 0 so that max() ignores them.
+          vec4 b = mix(d, vec4(0.0), greaterThanEqual(d, vec4(ref + dot(dzduv, o))));
+          float m = max(max(b.x, b.y), max(b.z, b.w));
+          if (m > 0.0) {
             any_blocker = true;
-            zall = max(zall, zt);
-            float kz = (persp ? (zr - zt) / zt : zr - zt) * kf;  // K(zt)
+            d_all = max(d_all, m);
+            float kz = ka - kb * m;  // K at the blocker's depth
             // The light offset it hides, in the cell's axes (within 1 inside the cell), or
             // against the disk of the sub-light's width; give or take the bilinear reach.
             vec2 oc = ot - kz * part.cell_offset.xy;  // from where the cell's centre hides
             bool relevant = cell ? all(lessThanEqual(abs(inv_axes * oc), vec2(kz) + reach))
                                  : length(oc) <= 0.5 * s * kz + 1.5;
             if (relevant) {
-              zb = max(zb, zt);
+              d_rel = max(d_rel, m);
               found = true;
             }
           }
         }
         if (!found && any_blocker) {
-          zb = zall;
+          d_rel = d_all;
           found = true;
         }
+        if (found) zb = fss_linear_depth(i, d_rel);
 #else
         for (int k = 0; k < kFirst; ++k) {
           vec2 o = (sc + rot * fss_poisson[k] * search) / size;
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
         }
-        for (int k = kFirst; found && k < kTaps; ++k) {
+        for (int k = kFirst; found && k < kSearch; ++k) {
           vec2 o = (sc + rot * fss_poisson[k] * search) / size;
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
         }
@@ -236,22 +283,35 @@ const std::vector<Feature>& features() {
           shift += vec2(angle * 0.15915494, fss_ign(FSS_NOISE_COORD + vec2(5.588238)));
 #endif
           float lit = 0.0;
-          for (int t = 0; t < kTaps; ++t) {
+          // Bilinear taps where the rectangle is narrow in texels, the nearest texel's where
+          // it is wide (below), each in a loop of its own: see kNearestFrom.
+          bool fine = k * min(length(part.cell.xy), length(part.cell.zw)) < kNearestFrom;
+          for (int t = 0; fine && t < kFilter; ++t) {
             vec2 q = 2.0 * fract(shift + (float(t) + 0.5) * vec2(0.7548776662, 0.5698402910)) - 1.0;
             vec2 o = ac + q.x * au + q.y * av;
             lit += fss_compare_lit(i, uv + o, ref + dot(dzduv, o));
           }
-          v = lit / float(kTaps);
+          for (int t = 0; !fine && t < kFilter; ++t) {
+            vec2 q = 2.0 * fract(shift + (float(t) + 0.5) * vec2(0.7548776662, 0.5698402910)) - 1.0;
+            vec2 o = ac + q.x * au + q.y * av;
+            lit += fss_compare_nearest(i, uv + o, ref + dot(dzduv, o));
+          }
+          v = lit / float(kFilter);
         } else if (found) {
           float wp = persp ? (zr - zb) / zb * s : (zr - zb) * s;
           float radius = clamp(persp ? 0.5 * wp / (part.params.z * zr) : 0.5 * wp / part.params.z, 0.0, cap);
           float lit = 0.0;
           vec2 cc = part.cell_offset.xy * (radius / max(0.5 * s, 1e-9));  // texels
-          for (int k = 0; k < kTaps; ++k) {
+          bool fine = radius < kNearestFrom;
+          for (int k = 0; fine && k < kFilter; ++k) {
             vec2 o = (cc + rot * fss_poisson[k] * radius) / size;
             lit += fss_compare_lit(i, uv + o, ref + dot(dzduv, o));
           }
-          v = lit / float(kTaps);
+          for (int k = 0; !fine && k < kFilter; ++k) {
+            vec2 o = (cc + rot * fss_poisson[k] * radius) / size;
+            lit += fss_compare_nearest(i, uv + o, ref + dot(dzduv, o));
+          }
+          v = lit / float(kFilter);
         }
       }
     }

@@ -51,6 +51,8 @@ class Fuzzy final : public Technique {
       extra_lookups_ += features()[f].extra_lookups_per_part;
     }
     depth_bounds_ = reads_bounds && options_.use_depth_bounds();
+    // Before the features' code, which compiles the pyramid's lookups only with it.
+    if (depth_bounds_) glsl_ = "#define FSS_DEPTH_BOUNDS 1\n" + glsl_;
     std::vector<float> table = fis.bake(size_);
     GLuint t;
     const GLenum target = dims == 3 ? GL_TEXTURE_3D : GL_TEXTURE_2D;

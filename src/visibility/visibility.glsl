@@ -53,6 +53,14 @@ float fss_compare_lit(int i, vec2 uv, float ref) {
   return dot(fss_bilinear_weights(uv), lit);
 }
 
+// The nearest texel's comparison at uv: 1 lit, 0 blocked (outside the map = lit). One fetch
+// where fss_compare_lit's gather takes four: for filters wide enough that their taps fall
+// on distinct texels, where the bilinear weights add nothing the other taps do not.
+float fss_compare_nearest(int i, vec2 uv, float ref) {
+  if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return 1.0;
+  return float(textureLod(fss_shadow_maps, vec3(uv, float(i)), 0.0).r >= ref);
+}
+
 // The same comparison, with the bilinear weight `wb` of the blocking texels and their
 // weighted linear depth sum `zb` (PCSS's blocker estimate).
 float fss_compare(int i, vec2 uv, float ref, inout float zb, inout float wb) {
