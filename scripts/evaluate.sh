@@ -10,7 +10,8 @@
 # scenes reuses them. Fits minimise the receiver's penumbra RMSE (fss fis fit).
 set -eu
 cd "$(dirname "$0")/.."
-FSS="${1:-build/default}/fss"
+BUILD="${1:-build/default}"
+FSS="$BUILD/fss"
 OUT=out/eval
 mkdir -p "$OUT" docs/img
 TRAIN="scenes/eval/sphere_small_light.toml scenes/eval/sphere_wide_light.toml scenes/eval/box_contact.toml scenes/eval/bunny.toml"
@@ -27,6 +28,9 @@ for n in 16 4; do
   { sed -n '/^# Fitted by/q;p' "fis/smooth-$n.fll"; sed 's/^Engine: .*/Engine: smooth_'$n'/' "$OUT/smooth-$n.fll"; } \
     > "$OUT/smooth-$n.fll.new" && mv "$OUT/smooth-$n.fll.new" "fis/smooth-$n.fll"
 done
+# The shipped systems are embedded in the binary: build it again, so that the evaluations
+# below measure the systems just fitted.
+cmake --build "$BUILD" --target fss
 "$FSS" eval $TRAIN $HELD -o "$OUT" \
   --techniques hard,pcf,pcss,sampled:16,sampled:64,fuzzy:16,fuzzy:16@paper,fuzzy:16@fis/fitted.fll
 # Small copies of the plots and a few heat maps for the docs.
