@@ -129,16 +129,15 @@ vec2 fss_depth_bounds_at(int i, vec2 uv, float reach) {
   return b;
 }
 
-// Blocker search tap: the largest linear depth (nearest the receiver) among the 2x2 texels
-// at uv that block `ref`, folded into zmax; false when none blocks.
+// Blocker search tap: the linear depth of the nearest texel at uv, folded into zmax (the
+// largest is the blocker nearest the receiver), if it blocks `ref`; false where it does not.
+// One fetch: 2x2 gathers found the same blockers at four (docs/fuzzy-system.md,
+// "Nearest-texel taps").
 bool fss_blocker_nearest(int i, vec2 uv, float ref, inout float zmax) {
   if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return false;
-  vec4 d = textureGather(fss_shadow_maps, vec3(uv, float(i)), 0);
-  // Blocked texels keep their depth; lit ones drop to 0 so that max() ignores them.
-  vec4 b = mix(d, vec4(0.0), greaterThanEqual(d, vec4(ref)));
-  float m = max(max(b.x, b.y), max(b.z, b.w));
-  if (m <= 0.0) return false;
-  zmax = max(zmax, fss_linear_depth(i, m));
+  float d = textureLod(fss_shadow_maps, vec3(uv, float(i)), 0.0).r;
+  if (d >= ref) return false;
+  zmax = max(zmax, fss_linear_depth(i, d));
   return true;
 }
 
