@@ -33,6 +33,10 @@ pivot() { awk -F, -v held="$HELD" -f scripts/pivot-results.awk "$@" "$A"; }
   echo "with 16 parts over averaging 64 maps):"
   echo
   pivot -v col=8 -v fmt=%.1f -v ratio_num=fuzzy:16 -v ratio_den=sampled:64
+  echo
+  echo "The default with 4 parts against averaging 16 maps, GPU ms, shadow + main pass:"
+  echo
+  pivot -v col=8 -v fmt=%.1f -v only="sampled:4 sampled:16 fuzzy:4 fuzzy:4@paper" -v ratio_num=fuzzy:4 -v ratio_den=sampled:16
 } > "$TABLES"
 MESH="$DOC.mesh.$$"
 {
