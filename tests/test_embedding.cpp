@@ -56,15 +56,26 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
   glEnable(GL_CULL_FACE);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_FRAMEBUFFER_SRGB);
-  GLuint own_texture;
+  GLuint own_texture, own_unit2;
   glCreateTextures(GL_TEXTURE_2D, 1, &own_texture);
+  glCreateTextures(GL_TEXTURE_2D, 1, &own_unit2);
+  // Unit 2 is where the technique binds its own texture (the fuzzy system's table).
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_2D, own_unit2);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, own_texture);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
 
   r.draw(t.fbo, size, size, true);
 
-  GLint tex = 0, src = 0, dst = 0;
+  GLint tex = 0, src = 0, dst = 0, unit2 = 0, active = 0;
+  glGetIntegerv(GL_ACTIVE_TEXTURE, &active);
+  EXPECT_EQ(active, GL_TEXTURE0);
+  glActiveTexture(GL_TEXTURE2);
+  glGetIntegerv(GL_TEXTURE_BINDING_2D, &unit2);
+  glActiveTexture(GL_TEXTURE0);
+  EXPECT_EQ(static_cast<GLuint>(unit2), own_unit2);
+  glDeleteTextures(1, &own_unit2);
   glGetIntegerv(GL_TEXTURE_BINDING_2D, &tex);
   glGetIntegerv(GL_BLEND_SRC_RGB, &src);
   glGetIntegerv(GL_BLEND_DST_RGB, &dst);

@@ -107,7 +107,10 @@ int receiver_cache_max_side(int map_size, int width, int height) {
 // Saves and restores the GL state that draw() changes, so that the library behaves inside a
 // caller's context.
 struct StateGuard {
-  static constexpr int kUnits[4] = {0, 1, kBaseColorUnit, kReceiverCacheUnit};  // fss's units
+  // fss's units: the maps, the depth bounds, the technique's first (Technique::bind: the
+  // fuzzy table, 2D or 3D), the base colour and the receiver cache.
+  static constexpr int kUnitCount = 5;
+  static constexpr int kUnits[kUnitCount] = {0, 1, 2, kBaseColorUnit, kReceiverCacheUnit};
   GLint fbo = 0, read_fbo = 0, program = 0, vao = 0, viewport[4] = {0, 0, 0, 0}, active = 0;
   // Shader storage: the parts (0), the vertex cache (1) and the surface cache's (2-6).
   static constexpr int kStorageBindings = 7;
@@ -117,7 +120,7 @@ struct StateGuard {
     GLint name = 0, level = 0, layered = 0, layer = 0, access = GL_READ_ONLY, format = GL_R32F;
   } images[4];
   GLint atomic = 0, atomic0 = 0;
-  GLint tex2d[4] = {0, 0, 0, 0}, tex_array[4] = {0, 0, 0, 0};
+  GLint tex2d[kUnitCount] = {}, tex_array[kUnitCount] = {}, tex3d[kUnitCount] = {};
   GLint blend_src_rgb = GL_ONE, blend_dst_rgb = GL_ZERO, blend_src_a = GL_ONE, blend_dst_a = GL_ZERO;
   GLfloat offset_factor = 0.0f, offset_units = 0.0f;
   GLboolean depth = 0, blend = 0, cull = 0, srgb = 0, depth_mask = 1, offset_fill = 0;
@@ -130,10 +133,11 @@ struct StateGuard {
     glGetIntegerv(GL_VERTEX_ARRAY_BINDING, &vao);
     glGetIntegerv(GL_VIEWPORT, viewport);
     glGetIntegerv(GL_ACTIVE_TEXTURE, &active);
-    for (int u = 0; u < 4; ++u) {
+    for (int u = 0; u < kUnitCount; ++u) {
       glActiveTexture(GL_TEXTURE0 + kUnits[u]);
       glGetIntegerv(GL_TEXTURE_BINDING_2D, &tex2d[u]);
       glGetIntegerv(GL_TEXTURE_BINDING_2D_ARRAY, &tex_array[u]);
+      glGetIntegerv(GL_TEXTURE_BINDING_3D, &tex3d[u]);
     }
     glActiveTexture(active);
     glGetIntegerv(GL_SHADER_STORAGE_BUFFER_BINDING, &ssbo);
@@ -171,10 +175,11 @@ struct StateGuard {
     glUseProgram(program);
     glBindVertexArray(vao);
     glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
-    for (int u = 0; u < 4; ++u) {
+    for (int u = 0; u < kUnitCount; ++u) {
       glActiveTexture(GL_TEXTURE0 + kUnits[u]);
       glBindTexture(GL_TEXTURE_2D, tex2d[u]);
       glBindTexture(GL_TEXTURE_2D_ARRAY, tex_array[u]);
+      glBindTexture(GL_TEXTURE_3D, tex3d[u]);
     }
     glActiveTexture(active);
     for (int b = 0; b < kStorageBindings; ++b)
