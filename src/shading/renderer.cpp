@@ -817,14 +817,26 @@ struct Renderer::Impl {
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
     // Depth pre-pass: the objects' nearest surfaces first, so that the technique runs only
-    // where it is seen (the receiver under an object and hidden layers are rejected).
+    // where it is seen (the receiver under an object and hidden layers are rejected). Left
+    // out where it spares nothing dear: the objects have more triangles than half the picture
+    // has pixels (the pass is then triangle setup, not fragments) and no pixel runs a
+    // technique dearer than one lookup a part (a cheap technique, or maps reused with both
+    // caches answering). Kept with the shadow history, whose image stores must come from the
+    // visible surface only. 1280x720, 16 parts, llvmpipe, paired runs, Boboboy (1.26M
+    // triangles): maps re-rendered, hard 244 -> 126 ms, sampled 345 -> 305; maps reused, hard
+    // 257 -> 94, sampled 314 -> 129, fuzzy 310 -> 152 (docs/benchmarks.md). The Elephant (39K)
+    // keeps it: leaving it out there cost sampled 3-12%.
+    const bool all_cached = surface_cached && receiver_cache.valid();
+    const bool prepass = use_history ||
+                         stats.scene_triangles * 2 <= static_cast<std::size_t>(w) * h ||
+                         (!all_cached && technique->lookups_per_point(maps->count()) > maps->count());
     glDisable(GL_BLEND);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glUseProgram(depth_program.get());
     glProgramUniformMatrix4fv(depth_program.get(),
                               glGetUniformLocation(depth_program.get(), "u_view_proj"), 1, GL_FALSE,
                               glm::value_ptr(vp));
-    for (std::size_t i = 0; i < objects.size(); ++i) {
+    for (std::size_t i = 0; prepass && i < objects.size(); ++i) {
       set_model(depth_program.get(), i);
       set_cull(cull_face(i));
       glBindVertexArray(objects[i].vao.get());
@@ -878,8 +890,10 @@ struct Renderer::Impl {
       glDrawElements(GL_TRIANGLES, receiver.index_count, GL_UNSIGNED_INT, nullptr);
     }
     glDisable(GL_BLEND);
-    glDepthFunc(GL_EQUAL);
-    glDepthMask(GL_FALSE);
+    // After the pre-pass only the visible surface passes; without it the objects test and
+    // write depth themselves.
+    glDepthFunc(prepass ? GL_EQUAL : GL_LESS);
+    glDepthMask(prepass ? GL_FALSE : GL_TRUE);
     const GLuint op = surface_cached ? pass_variant(object_cached_program, "object", "CACHED")
                                      : object_program.get();
     bind_shadowing(op, vp);
