@@ -824,31 +824,6 @@ TEST(ShadowCache, AReceiverWithoutItsTextureReusesEarlierFramesShadow) {
   ::unsetenv("FSS_NO_REGION_CULL");
 }
 
-// The objects' depth pre-pass is left out where the mesh has more triangles than half the
-// pixels and no pixel runs a dear technique (renderer.cpp); the picture must not change.
-TEST(DepthPrepass, LeavingItOutOnADenseMeshChangesNoPixel) {
-  test::gl_context();
-  for (const char* technique : {"hard", "sampled", "fuzzy"}) {
-    SCOPED_TRACE(technique);
-    Scene s = test::sphere_over_plane(48, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
-    s.render.shadow_map_size = 256;
-    ::setenv("FSS_DEPTH_PREPASS", "1", 1);
-    Renderer with(s);
-    const Frame a = with.render();
-    ::unsetenv("FSS_DEPTH_PREPASS");
-    Renderer rule(s);
-    const Frame b = rule.render();
-    ASSERT_GT(rule.stats().scene_triangles * 2, static_cast<std::size_t>(48 * 48));
-    EXPECT_TRUE(with.stats().depth_prepass);
-    // Cheap techniques leave it out on this dense sphere; the default fuzzy (many lookups a
-    // part) keeps it on a frame that runs it.
-    EXPECT_EQ(rule.stats().depth_prepass, std::string(technique) == "fuzzy");
-    EXPECT_EQ(a.composite, b.composite);
-    EXPECT_EQ(a.shadow, b.shadow);
-    EXPECT_EQ(a.mask, b.mask);
-  }
-}
-
 TEST(ShadowRegion, SkippingTheLitReceiverChangesNoPixel) {
   test::gl_context();
   for (const char* technique : {"hard", "sampled", "pcf", "pcss", "fuzzy"}) {

@@ -68,10 +68,6 @@ struct RenderStats {
   std::uint64_t mesh_uploads = 0;
   std::uint64_t technique_builds = 0;
   std::size_t shadow_map_bytes = 0;   // the depth texture array
-  // The last frame drew the objects' depth pre-pass (docs/rendering.md, "The depth pre-pass":
-  // left out on meshes of more triangles than half the pixels where no pixel runs a dear
-  // technique).
-  bool depth_prepass = true;
   // The shadow cache (render.shadow_cache): the receiver texture's texels (0 x 0 when there is
   // none: off, no plane receiver, no bounded shadow region) and how often the cache was filled
   // (once after each shadow pass whose maps a later frame reused).

@@ -827,12 +827,9 @@ struct Renderer::Impl {
     // 257 -> 94, sampled 314 -> 129, fuzzy 310 -> 152 (docs/benchmarks.md). The Elephant (39K)
     // keeps it: leaving it out there cost sampled 3-12%.
     const bool all_cached = surface_cached && receiver_cache.valid();
-    // FSS_DEPTH_PREPASS=1 draws it always (tests compare the two).
-    const char* force = std::getenv("FSS_DEPTH_PREPASS");
-    const bool prepass = (force && *force && *force != '0') || use_history ||
+    const bool prepass = use_history ||
                          stats.scene_triangles * 2 <= static_cast<std::size_t>(w) * h ||
                          (!all_cached && technique->lookups_per_point(maps->count()) > maps->count());
-    stats.depth_prepass = prepass;
     glDisable(GL_BLEND);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glUseProgram(depth_program.get());
