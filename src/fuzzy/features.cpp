@@ -228,14 +228,11 @@ const std::vector<Feature>& features() {
           if (k == kFirst && !any_blocker) break;
           vec2 ot = sc + rot * fss_poisson[k] * search;  // the tap's offset, texels
           vec2 o = ot / size;
-          vec2 q = uv + o;
-          if (any(lessThan(q, vec2(0.0))) || any(greaterThan(q, vec2(1.0)))) continue;
           // The nearest texel, as in the first round: 2x2 gathers found the same blockers
           // (receiver penumbra RMSE within 0.0004 on the analytic scenes and the meshes) at
-          // four fetches a tap (main pass 13-15% more, 4 parts). 0 where it does not block.
-          float dt = textureLod(fss_shadow_maps, vec3(q, float(i)), 0.0).r;
-          float m = dt < ref + dot(dzduv, o) ? dt : 0.0;
-          if (m > 0.0) {
+          // four fetches a tap (main pass 13-15% more, 4 parts).
+          float m;  // its window depth
+          if (fss_nearest_blocks(i, uv + o, ref + dot(dzduv, o), m)) {
             any_blocker = true;
             d_all = max(d_all, m);
             float kz = ka - kb * m;  // K at the blocker's depth

@@ -129,14 +129,21 @@ vec2 fss_depth_bounds_at(int i, vec2 uv, float reach) {
   return b;
 }
 
+// Whether the nearest texel at uv blocks `ref`, and its window depth `d` (outside the map
+// nothing blocks). One fetch: 2x2 gathers found the same blockers at four
+// (docs/fuzzy-system.md, "Nearest-texel taps").
+bool fss_nearest_blocks(int i, vec2 uv, float ref, out float d) {
+  d = 1.0;
+  if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return false;
+  d = textureLod(fss_shadow_maps, vec3(uv, float(i)), 0.0).r;
+  return d < ref;
+}
+
 // Blocker search tap: the linear depth of the nearest texel at uv, folded into zmax (the
 // largest is the blocker nearest the receiver), if it blocks `ref`; false where it does not.
-// One fetch: 2x2 gathers found the same blockers at four (docs/fuzzy-system.md,
-// "Nearest-texel taps").
 bool fss_blocker_nearest(int i, vec2 uv, float ref, inout float zmax) {
-  if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return false;
-  float d = textureLod(fss_shadow_maps, vec3(uv, float(i)), 0.0).r;
-  if (d >= ref) return false;
+  float d;
+  if (!fss_nearest_blocks(i, uv, ref, d)) return false;
   zmax = max(zmax, fss_linear_depth(i, d));
   return true;
 }
