@@ -146,7 +146,7 @@ const std::vector<Feature>& features() {
       // techniques/fuzzy.cpp): behind a uniform its four fetches a part ran on llvmpipe even
       // with the pyramid off (main pass 3-10% cheaper without them on the analytic scenes).
 #ifdef FSS_DEPTH_BOUNDS
-      vec2 bounds = fss_use_depth_bounds ? fss_depth_bounds_at(i, uv + sc / size, reach) : vec2(-1.0, 2.0);
+      vec2 bounds = fss_depth_bounds_at(i, uv + sc / size, reach);
 #else
       vec2 bounds = vec2(-1.0, 2.0);
 #endif

@@ -84,7 +84,6 @@ class Fuzzy final : public Technique {
     // Features that filter the parts' maps (smooth_visibility) read the shared Poisson taps;
     // a location of -1 (no such feature compiled) is ignored by GL.
     bind_poisson(program);
-    glProgramUniform1i(program, glGetUniformLocation(program, "fss_use_depth_bounds"), depth_bounds_);
     glBindTextureUnit(first_unit, table_.get());
     glProgramUniform1i(program, glGetUniformLocation(program, "fss_fuzzy_table"), first_unit);
   }

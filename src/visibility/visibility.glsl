@@ -101,9 +101,9 @@ vec2 fss_depth_gradient(int i, vec3 P, vec3 N, vec2 uv, float ref) {
 
 // The depth-bounds pyramid (src/shadowmaps/depth_bounds.comp), built only for techniques
 // that ask for it: per part, the (min, max) window depth over 8x8 texels at level 0, 16x16 at
-// level 1, and so on, every level in level 0 of one texture (a mip atlas).
+// level 1, and so on, every level in level 0 of one texture (a mip atlas). A technique that
+// reads it compiles its lookups only where it is built (FSS_DEPTH_BOUNDS, techniques/fuzzy.cpp).
 uniform sampler2DArray fss_depth_bounds;
-uniform bool fss_use_depth_bounds;       // false: not built, every filter takes its taps
 uniform ivec4 fss_depth_bounds_level[16];  // per level: x, y of its corner in the atlas, side
                                            // (16: ShadowMaps::kMaxDepthBoundsLevels)
 uniform int fss_depth_bounds_levels;
