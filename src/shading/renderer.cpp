@@ -448,8 +448,12 @@ struct Renderer::Impl {
   // The object shaders' choices that depend on the technique: the cached frames' direct light
   // from the vertices (object.frag) for techniques of at most one lookup a part.
   std::string object_defines() const {
-    return technique->lookups_per_point(maps->count()) <= maps->count()
-               ? "#define FSS_VERTEX_DIRECT 1\n" : "";
+    return one_lookup_a_part() ? "#define FSS_VERTEX_DIRECT 1\n" : "";
+  }
+
+  // A technique of at most one lookup a part (hard, sampled, the paper's fuzzy system).
+  bool one_lookup_a_part() const {
+    return technique->lookups_per_point(maps->count()) <= maps->count();
   }
 
   void ensure_cache_programs() {
@@ -829,7 +833,7 @@ struct Renderer::Impl {
     const bool all_cached = surface_cached && receiver_cache.valid();
     const bool prepass = use_history ||
                          stats.scene_triangles * 2 <= static_cast<std::size_t>(w) * h ||
-                         (!all_cached && technique->lookups_per_point(maps->count()) > maps->count());
+                         (!all_cached && !one_lookup_a_part());
     glDisable(GL_BLEND);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glUseProgram(depth_program.get());
