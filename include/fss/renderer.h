@@ -80,6 +80,9 @@ struct RenderStats {
   // took their shadow from an earlier frame's record and those that ran the technique, while
   // the maps are reused (0 and 0 otherwise).
   std::uint64_t history_reused = 0, history_computed = 0;
+  // The last frame's plane receiver ran its technique at half resolution first
+  // (render.coarse_receiver): a technique dearer than a few lookups a point, maps just drawn.
+  bool coarse_receiver = false;
   int parts = 0;                      // number of shadow maps (n)
   int shadow_map_size = 0;            // side of each map, texels (after the memory cap)
   // Texels used: the mean over the parts of the fraction of a map that the casters' projected

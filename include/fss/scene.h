@@ -46,8 +46,15 @@ struct RenderOptions {
   // and an object's triangle whose three vertices are all lit (or all in umbra) skips the technique;
   // the objects' other pixels take an earlier frame's answer at a point within 0.75 px
   // (docs/rendering.md, "The shadow kept while the maps are reused"). A still, or a frame
-  // whose maps were just rendered, always runs the technique on every pixel.
+  // whose maps were just rendered, runs the technique (at half resolution first on the plane
+  // receiver: coarse_receiver).
   bool shadow_cache = true;
+  // While the maps are fresh (a still, the paper's frame): the plane receiver runs a technique
+  // dearer than a few lookups a point at half resolution first, and each pixel interpolates
+  // those samples where the four around it agree to within 1/16, running the technique itself
+  // elsewhere (narrow penumbrae, contacts, edges; docs/rendering.md, "The receiver at half
+  // resolution"). false: every receiver pixel runs the technique.
+  bool coarse_receiver = true;
   // "bilinear": 2x2 hardware comparison filtering, m becomes fractional at texel edges;
   // "nearest": one comparison per part, m is an integer count.
   std::string shadow_filter = "bilinear";

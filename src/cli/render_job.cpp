@@ -107,10 +107,12 @@ void run_render_job(const RenderJob& job) {
         s.lod_tolerance > 0.0f
             ? fmt::format("level of detail within {:.3g} world units, {:.0f} ms", s.lod_tolerance, s.lod_ms)
             : std::string("level of detail off"),
-        s.shadow_region_w > 0.0f
-            ? fmt::format("technique run only in the {:.3g} x {:.3g} region a shadow can reach",
-                          s.shadow_region_w, s.shadow_region_h)
-            : std::string("technique run on every pixel"),
+        fmt::format("{}{}",
+                    s.shadow_region_w > 0.0f
+                        ? fmt::format("technique run only in the {:.3g} x {:.3g} region a shadow can reach",
+                                      s.shadow_region_w, s.shadow_region_h)
+                        : std::string("technique run on every pixel"),
+                    s.coarse_receiver ? ", at half resolution first (render.coarse_receiver)" : ""),
         s.gpu.shadow_ms, s.gpu.main_ms, s.gpu.readback_ms);
   }
 }

@@ -92,6 +92,9 @@ Texture upload_srgb_texture(const Image& image);
 // A texture's filters, and clamp-to-edge on every axis (S, T and R): lookups never wrap.
 void set_filter_clamped(GLuint texture, GLenum min_filter, GLenum mag_filter);
 
+// A w x h 2D texture of one level in `format`, bilinear and clamped (set_filter_clamped).
+Texture make_linear_texture(GLenum format, int w, int h);
+
 // GPU timestamp query pairs kept in a ring so that reading a result never stalls the frame
 // that is being issued (results arrive a few frames late).
 class GpuTimer {

@@ -21,6 +21,15 @@ uniform vec4 u_region;  // lo.x, lo.y, hi.x, hi.y in the plane's axes
 uniform bool u_cached;
 uniform sampler2D u_cache;
 uniform vec4 u_cache_rect;
+// While the maps are fresh: the technique's output at half resolution (receiver_coarse.frag,
+// render.coarse_receiver), taken where the four coarse samples around this pixel all hit the
+// receiver (a shadow of -2 says one did not) and their shadows differ by at most
+// u_coarse_tolerance; the technique runs here
+// otherwise.
+uniform bool u_coarse;
+uniform sampler2D u_coarse_tex;
+uniform vec2 u_full_size;
+uniform float u_coarse_tolerance;
 // The receiver's rectangle (centre, unit axes, half extents) and the band inside its edge
 // over which the shadow fades out (receiver.fade; 0 = none).
 uniform vec3 u_rect_center, u_rect_u, u_rect_v;
@@ -28,6 +37,25 @@ uniform vec2 u_rect_half;
 uniform float u_fade;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_aov;  // shadow, visibility, distance, mask
+// The coarse samples' answer here, when they agree (above), interpolated bilinearly.
+bool fss_from_coarse(out float shadow, out float visibility, out float distance) {
+  vec2 uv = gl_FragCoord.xy / u_full_size;
+  vec4 s = textureGather(u_coarse_tex, uv, 0);
+  float lo = min(min(s.x, s.y), min(s.z, s.w)), hi = max(max(s.x, s.y), max(s.z, s.w));
+  if (lo < 0.0 || hi - lo > u_coarse_tolerance) return false;  // a sample missed, or no agreement
+  vec3 c = texture(u_coarse_tex, uv).xyz;
+  if (lo == 0.0 || hi == 1.0) {
+    // Exactly lit or in umbra at a sample: only where all four say the same, visibility too,
+    // is that this pixel's answer; beside a penumbra the technique says where it ends.
+    vec4 v = textureGather(u_coarse_tex, uv, 1);
+    if (hi != lo || any(notEqual(v, v.xxxx))) return false;
+    c.xy = vec2(lo, v.x);
+  }
+  shadow = c.x;
+  visibility = c.y;
+  distance = c.z;
+  return true;
+}
 void main() {
   vec3 N = normalize(v_normal);
   float shadow = 0.0, visibility = 1.0, distance = 1.0;
@@ -41,6 +69,8 @@ void main() {
     distance = c.z;
   }
 #ifndef FSS_RECEIVER_CACHED
+  else if (!lit && u_coarse && fss_from_coarse(shadow, visibility, distance)) {
+  }
   else if (!lit) {
 #ifdef FSS_RECEIVER_HISTORY
     // No texture cache (a depth receiver): earlier frames' answer where one fits

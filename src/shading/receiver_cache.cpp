@@ -45,13 +45,10 @@ bool ReceiverCache::fit(const ShadowRegion& region, const Receiver& receiver,
     return false;
   }
   if (t != texels_ || !texture_) {
-    GLuint id;
-    glCreateTextures(GL_TEXTURE_2D, 1, &id);
-    texture_ = gl::Texture(id);
     // Half floats hold 0 and 1 exactly (lit stays lit, umbra umbra) and penumbra values to
     // 2^-11: far below any error the evaluation judges.
-    glTextureStorage2D(id, 1, GL_RGBA16F, t.x, t.y);
-    gl::set_filter_clamped(id, GL_LINEAR, GL_LINEAR);
+    texture_ = gl::make_linear_texture(GL_RGBA16F, t.x, t.y);
+    GLuint id;
     glCreateFramebuffers(1, &id);
     fbo_ = gl::Framebuffer(id);
     glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, texture_.get(), 0);

@@ -268,6 +268,13 @@ struct Renderer::Impl {
   // The objects' shadow on their surfaces, for techniques dearer than a few lookups a point.
   SurfaceCache surface_cache;
   ShadowHistory history;  // a depth receiver's per-pixel shadow from earlier frames
+  // The plane receiver's technique at half resolution while the maps are fresh
+  // (render.coarse_receiver, receiver_coarse.frag): RGBA16F at ceil(w / 2) x ceil(h / 2),
+  // compiled and allocated on first use.
+  gl::Program coarse_program;
+  gl::Texture coarse_tex;
+  gl::Framebuffer coarse_fbo;
+  int coarse_w = 0, coarse_h = 0;
   bool history_counted = false;
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
   int photo_w = 0, photo_h = 0;
@@ -370,11 +377,7 @@ struct Renderer::Impl {
     }
     std::vector<std::uint8_t> rows = to_gl_rows(rgb, W, H);
     if (!photo || photo_w != W || photo_h != H) {
-      GLuint id;
-      glCreateTextures(GL_TEXTURE_2D, 1, &id);
-      photo = gl::Texture(id);
-      glTextureStorage2D(id, 1, GL_SRGB8_ALPHA8, W, H);
-      gl::set_filter_clamped(id, GL_LINEAR, GL_LINEAR);
+      photo = gl::make_linear_texture(GL_SRGB8_ALPHA8, W, H);
       photo_w = W;
       photo_h = H;
     }
@@ -420,6 +423,7 @@ struct Renderer::Impl {
     cache_program = gl::Program();
     vertex_cache_program = gl::Program();
     surface_cache_program = gl::Program();
+    coarse_program = gl::Program();
   }
 
   // A variant of the `pass` ("object" or "receiver") shader, compiled on first use into
@@ -721,6 +725,135 @@ struct Renderer::Impl {
     glCullFace(face);
   }
 
+  // The shadows of two neighbouring coarse samples (two pixels apart) may differ by this much
+  // and the pixels between them still interpolate: a penumbra at least about 32 pixels wide.
+  // The interpolation's error there is of the order of the profile's curvature over two
+  // pixels, far below what the evaluation judges; narrower penumbrae (contacts) and every
+  // edge of the receiver run the technique per pixel (docs/rendering.md, "The receiver at
+  // half resolution").
+  static constexpr float kCoarseTolerance = 1.0f / 16.0f;
+
+  // The plane receiver runs its technique at half resolution first where that spares
+  // anything: a plane (not a depth receiver) whose shadow is not kept in its texture, for a
+  // technique dearer than a few lookups a point.
+  bool coarse_receiver(bool receiver_cached, bool history) const {
+    return scene.render.coarse_receiver && scene.receiver.enabled && scene.receiver.depth.empty() &&
+           !receiver_cached && !history && dear_technique();
+  }
+
+  void coarse_pass(int w, int h, const glm::mat4& vp) {
+    if (!coarse_program)
+      coarse_program = gl::make_program(
+          {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+           {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_coarse.frag")}},
+          kReceiverDefines);
+    const int cw = (w + 1) / 2, ch = (h + 1) / 2;
+    if (!coarse_tex || cw != coarse_w || ch != coarse_h) {
+      // Half floats, as the receiver's cache: 0 and 1 exactly.
+      coarse_tex = gl::make_linear_texture(GL_RGBA16F, cw, ch);
+      GLuint id;
+      glCreateFramebuffers(1, &id);
+      coarse_fbo = gl::Framebuffer(id);
+      glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, coarse_tex.get(), 0);
+      if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw RuntimeError(fmt::format("coarse receiver framebuffer ({} x {}) is incomplete", cw, ch));
+      coarse_w = cw;
+      coarse_h = ch;
+    }
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, coarse_fbo.get());
+    glViewport(0, 0, cw, ch);
+    // No sample (receiver_coarse.frag) wherever the pass does not run: it runs only over the
+    // window rectangle that the receiver's part where shadows fall projects to.
+    // The caller's scissor (draw() into its framebuffer) is put back after.
+    GLint caller_box[4];
+    glGetIntegerv(GL_SCISSOR_BOX, caller_box);
+    const bool caller_scissor = glIsEnabled(GL_SCISSOR_TEST);
+    glDisable(GL_SCISSOR_TEST);
+    const float none[4] = {-2.0f, 1.0f, 1.0f, 1.0f};
+    glClearNamedFramebufferfv(coarse_fbo.get(), GL_COLOR, 0, none);
+    const glm::ivec4 box = coarse_box(cw, ch, vp);
+    if (box.z > box.x && box.w > box.y) draw_coarse(w, h, vp, box);
+    glScissor(caller_box[0], caller_box[1], caller_box[2], caller_box[3]);
+    if (caller_scissor) glEnable(GL_SCISSOR_TEST);
+  }
+
+  void draw_coarse(int w, int h, const glm::mat4& vp, const glm::ivec4& box) {
+    const GLuint p = coarse_program.get();
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(box.x, box.y, box.z - box.x, box.w - box.y);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_BLEND);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_FRAMEBUFFER_SRGB);
+    glUseProgram(p);
+    bind_shadowing(p, vp);
+    const glm::mat4 clip_to_world = glm::inverse(vp);
+    glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "u_clip_to_world"), 1, GL_FALSE,
+                              glm::value_ptr(clip_to_world));
+    glProgramUniform2f(p, glGetUniformLocation(p, "u_full_size"), static_cast<float>(w),
+                       static_cast<float>(h));
+    const glm::vec3 n = glm::normalize(scene.receiver.normal);
+    glProgramUniform3fv(p, glGetUniformLocation(p, "u_plane_point"), 1, glm::value_ptr(scene.receiver.point));
+    glProgramUniform3fv(p, glGetUniformLocation(p, "u_plane_normal"), 1, glm::value_ptr(n));
+    set_plane_uniforms(p);
+    glBindVertexArray(empty_vao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDisable(GL_SCISSOR_TEST);
+  }
+
+  // The coarse texels (x0, y0, x1, y1: [x0, x1) x [y0, y1)) over which the receiver's
+  // rectangle, clipped to the shadow region, lies on screen; all of them when a corner is
+  // behind the eye.
+  glm::ivec4 coarse_box(int cw, int ch, const glm::mat4& vp) const {
+    const glm::vec3 n = glm::normalize(scene.receiver.normal);
+    glm::vec3 u, v;
+    light_axes(n, u, v);
+    const glm::vec2 half = 0.5f * scene.receiver.size;
+    glm::vec3 corners[4];
+    if (region_cull) {
+      const glm::vec2 lo = glm::max(region.lo, -half), hi = glm::min(region.hi, half);
+      if (hi.x <= lo.x || hi.y <= lo.y) return glm::ivec4(0);  // no shadow on the receiver
+      for (int i = 0; i < 4; ++i)
+        corners[i] = region.origin + ((i & 1) ? hi.x : lo.x) * region.u + ((i & 2) ? hi.y : lo.y) * region.v;
+    } else {
+      for (int i = 0; i < 4; ++i)
+        corners[i] = scene.receiver.point + ((i & 1) ? half.x : -half.x) * u + ((i & 2) ? half.y : -half.y) * v;
+    }
+    glm::vec2 lo(1e30f), hi(-1e30f);
+    for (const glm::vec3& c : corners) {
+      const glm::vec4 clip = vp * glm::vec4(c, 1.0f);
+      if (clip.w <= 1e-6f) return glm::ivec4(0, 0, cw, ch);
+      const glm::vec2 ndc = glm::vec2(clip) / clip.w;
+      lo = glm::min(lo, ndc);
+      hi = glm::max(hi, ndc);
+    }
+    // NDC to coarse texels (a texel is two window pixels), with a texel of margin for the
+    // bilinear footprint; clamped before the conversion, NDC may be huge near the eye.
+    const glm::vec2 size(cw, ch);
+    const glm::vec2 a = glm::clamp(glm::floor((lo * 0.5f + 0.5f) * size) - 1.0f, glm::vec2(0.0f), size);
+    const glm::vec2 b = glm::clamp(glm::ceil((hi * 0.5f + 0.5f) * size) + 1.0f, glm::vec2(0.0f), size);
+    return glm::ivec4(a.x, a.y, b.x, b.y);
+  }
+
+  // The receiver's rectangle and shadow region, as receiver.frag and receiver_coarse.frag
+  // read them.
+  void set_plane_uniforms(GLuint rp) const {
+    const glm::vec3 n = glm::normalize(scene.receiver.normal);
+    glm::vec3 u, v;
+    light_axes(n, u, v);  // the axes receiver_mesh spans the rectangle with
+    glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_rect_center"), 1, glm::value_ptr(scene.receiver.point));
+    glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_rect_u"), 1, glm::value_ptr(u));
+    glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_rect_v"), 1, glm::value_ptr(v));
+    glProgramUniform2f(rp, glGetUniformLocation(rp, "u_rect_half"), 0.5f * scene.receiver.size.x,
+                       0.5f * scene.receiver.size.y);
+    glProgramUniform1i(rp, glGetUniformLocation(rp, "u_region_cull"), region_cull);
+    glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_origin"), 1, glm::value_ptr(region.origin));
+    glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_u"), 1, glm::value_ptr(region.u));
+    glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_v"), 1, glm::value_ptr(region.v));
+    glProgramUniform4f(rp, glGetUniformLocation(rp, "u_region"), region.lo.x, region.lo.y,
+                       region.hi.x, region.hi.y);
+  }
+
   // The passes; `offscreen` also writes the AOV attachment and copies the photo exactly.
   void passes(GLuint target, int w, int h, bool background, bool offscreen) {
     const bool fresh_maps = shadows_dirty;
@@ -782,6 +915,15 @@ struct Renderer::Impl {
       ++stats.shadow_cache_fills;
     }
     main_timer.begin();
+    // Part of the main pass: timed with it.
+    const bool use_history = surface_cached && scene.receiver.enabled && !receiver_cache.valid();
+    const bool coarse = coarse_receiver(receiver_cache.valid(), use_history);
+    stats.coarse_receiver = coarse;
+    if (coarse) {
+      coarse_pass(w, h, vp);
+      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
+      glEnable(GL_FRAMEBUFFER_SRGB);
+    }
     glViewport(0, 0, w, h);
     glDisable(GL_CULL_FACE);
     glEnable(GL_FRAMEBUFFER_SRGB);
@@ -812,7 +954,6 @@ struct Renderer::Impl {
     // caches above, and for a technique dearer than a lookup of them, on a receiver whose
     // texture cache does not answer (a depth receiver). A render() keeps the AOVs and counts;
     // a draw() keeps only what the composite needs.
-    const bool use_history = surface_cached && scene.receiver.enabled && !receiver_cache.valid();
     if (use_history) {
       history.ensure(w, h);
       history.begin(offscreen, offscreen);
@@ -862,25 +1003,19 @@ struct Renderer::Impl {
                                          : receiver_program.get();
       bind_shadowing(rp, vp);
       set_model(rp, motion.size());  // the receiver never moves: identity
-      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_region_cull"), region_cull);
-      {
-        const glm::vec3 n = glm::normalize(scene.receiver.normal);
-        glm::vec3 u, v;
-        light_axes(n, u, v);  // the axes receiver_mesh spans the rectangle with
-        const bool fade = scene.receiver.fade > 0.0f && scene.receiver.depth.empty();
-        glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_rect_center"), 1, glm::value_ptr(scene.receiver.point));
-        glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_rect_u"), 1, glm::value_ptr(u));
-        glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_rect_v"), 1, glm::value_ptr(v));
-        glProgramUniform2f(rp, glGetUniformLocation(rp, "u_rect_half"), 0.5f * scene.receiver.size.x,
-                           0.5f * scene.receiver.size.y);
-        glProgramUniform1f(rp, glGetUniformLocation(rp, "u_fade"), fade ? scene.receiver.fade : 0.0f);
-      }
-      glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_origin"), 1, glm::value_ptr(region.origin));
-      glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_u"), 1, glm::value_ptr(region.u));
-      glProgramUniform3fv(rp, glGetUniformLocation(rp, "u_region_v"), 1, glm::value_ptr(region.v));
-      glProgramUniform4f(rp, glGetUniformLocation(rp, "u_region"), region.lo.x, region.lo.y,
-                         region.hi.x, region.hi.y);
+      set_plane_uniforms(rp);
+      const bool fade = scene.receiver.fade > 0.0f && scene.receiver.depth.empty();
+      glProgramUniform1f(rp, glGetUniformLocation(rp, "u_fade"), fade ? scene.receiver.fade : 0.0f);
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
+      // The coarse samples share the cache's unit: a frame reads one or the other.
+      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse"), coarse);
+      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_tex"), kReceiverCacheUnit);
+      if (coarse) {
+        glBindTextureUnit(kReceiverCacheUnit, coarse_tex.get());
+        glProgramUniform2f(rp, glGetUniformLocation(rp, "u_full_size"), static_cast<float>(w),
+                           static_cast<float>(h));
+        glProgramUniform1f(rp, glGetUniformLocation(rp, "u_coarse_tolerance"), kCoarseTolerance);
+      }
       if (receiver_history) history.set_uniforms(rp, vp, proj);
       // Its own unit even when unused: a sampler left on unit 0 (the shadow maps' array, another
       // sampler type) makes the draw invalid.

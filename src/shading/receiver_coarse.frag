@@ -1,0 +1,40 @@
+// The plane receiver's technique at half the picture's resolution (render.coarse_receiver;
+// docs/rendering.md, "The receiver at half resolution"). Texel (i, j) holds the technique's
+// output where the camera ray through the corner shared by the full-resolution pixels
+// (2i .. 2i + 1, 2j .. 2j + 1) meets the plane: the point their bilinear lookup is centred on.
+// receiver.frag interpolates these where the four around a pixel agree and runs the technique
+// itself elsewhere (edges, contacts, the receiver's border), as mixed-resolution rendering
+// does (Yang, Sander and Lawrence 2008, "Geometry-aware framebuffer level of detail").
+uniform mat4 u_clip_to_world;  // inverse(proj * view)
+uniform vec2 u_full_size;      // the full-resolution picture, pixels
+uniform vec3 u_plane_point, u_plane_normal;
+uniform vec3 u_rect_center, u_rect_u, u_rect_v;
+uniform vec2 u_rect_half;
+uniform bool u_region_cull;
+uniform vec3 u_region_origin, u_region_u, u_region_v;
+uniform vec4 u_region;
+// Shadow, visibility, distance; a shadow of -2 where there is no sample (the ray misses the
+// receiver), so that receiver.frag's one gather of the shadows also says whether all four hit.
+layout(location = 0) out vec4 o_coarse;
+void main() {
+  vec2 ndc = (2.0 * gl_FragCoord.xy) / u_full_size * 2.0 - 1.0;
+  vec4 a = u_clip_to_world * vec4(ndc, -1.0, 1.0);
+  vec4 b = u_clip_to_world * vec4(ndc, 1.0, 1.0);
+  vec3 o = a.xyz / a.w, dir = b.xyz / b.w - o;
+  float den = dot(dir, u_plane_normal);
+  float t = abs(den) > 1e-12 ? dot(u_plane_point - o, u_plane_normal) / den : -1.0;
+  o_coarse = vec4(-2.0, 1.0, 1.0, 1.0);
+  if (t < 0.0 || t > 1.0) return;  // the ray misses the plane between near and far
+  vec3 P = o + t * dir;
+  vec3 r = P - u_rect_center;
+  if (any(greaterThan(abs(vec2(dot(r, u_rect_u), dot(r, u_rect_v))), u_rect_half))) return;
+  vec3 d = P - u_region_origin;
+  vec2 q = vec2(dot(d, u_region_u), dot(d, u_region_v));
+  if (u_region_cull && (any(lessThan(q, u_region.xy)) || any(greaterThan(q, u_region.zw)))) {
+    o_coarse = vec4(0.0, 1.0, 1.0, 1.0);  // what the technique gives there (receiver.frag)
+    return;
+  }
+  float shadow, visibility, distance;
+  fss_technique(P, u_plane_normal, shadow, visibility, distance);
+  o_coarse = vec4(shadow, visibility, distance, 1.0);
+}

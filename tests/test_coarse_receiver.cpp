@@ -1,0 +1,98 @@
+// The plane receiver at half resolution (render.coarse_receiver, docs/rendering.md): the
+// interpolated pixels agree with the technique run on every pixel, the ends stay exact, and
+// it runs only where it spares anything.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "fss/renderer.h"
+#include "test_util.h"
+
+namespace {
+
+// A sphere over the plane under a wide light, seen from above and aside in perspective (the
+// half-resolution pass intersects the camera's rays with the plane), with a penumbra tens of
+// pixels wide around a contact-free umbra.
+fss::Scene penumbra_scene(const std::string& technique, bool coarse) {
+  fss::Scene s = fss::test::sphere_over_plane(160, 0.45f, 0.25f, 0.8f, 16, technique);
+  s.camera.projection = fss::Camera::Projection::Perspective;
+  s.camera.position = {0.4f, 3.0f, 1.6f};
+  s.camera.target = {0.2f, 0.0f, 0.0f};
+  s.camera.up = {0.0f, 1.0f, 0.0f};
+  s.camera.fov_y = 45.0f;
+  s.lights[0].center = {0.6f, 2.0f, 0.0f};
+  s.render.coarse_receiver = coarse;
+  return s;
+}
+
+}  // namespace
+
+// Same scene, half resolution on and off: on the receiver the two differ by little anywhere
+// (the four samples around an interpolated pixel differ by at most 1/16, and the pixel's own
+// answer lies among theirs but for the steps of 16 averaged maps, 1/16 each, which the
+// interpolation smooths: 0.047 measured for sampled, 0.013 for fuzzy), very little on average
+// (0.0014 and 0.0003), and not at all where the per-pixel technique is exactly lit or exactly
+// umbra with the same answer all around.
+TEST(CoarseReceiver, AgreesWithThePerPixelTechniqueAndKeepsTheEnds) {
+  fss::test::gl_context();
+  for (const char* technique : {"fuzzy", "sampled"}) {
+    fss::Renderer on(penumbra_scene(technique, true)), off(penumbra_scene(technique, false));
+    const fss::Frame a = on.render(), b = off.render();
+    EXPECT_TRUE(on.stats().coarse_receiver) << technique;
+    EXPECT_FALSE(off.stats().coarse_receiver) << technique;
+    const int w = a.width, h = a.height;
+    double sum = 0.0;
+    float worst = 0.0f;
+    int penumbra = 0, ends = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        // The receiver's pixels only (mask 1, and not the sphere: the objects never run coarse;
+        // the sphere's pixels are the same in both).
+        if (!b.mask[i]) continue;
+        const float d = std::abs(a.shadow[i] - b.shadow[i]);
+        worst = std::max(worst, d);
+        sum += double(d) * d;
+        if (b.shadow[i] > 0.0f && b.shadow[i] < 1.0f) ++penumbra;
+        // An end with the same end within 3 pixels all round.
+        if (b.shadow[i] != 0.0f && b.shadow[i] != 1.0f) continue;
+        bool same = x >= 3 && y >= 3 && x + 3 < w && y + 3 < h;
+        for (int dy = -3; same && dy <= 3; ++dy)
+          for (int dx = -3; same && dx <= 3; ++dx)
+            same = b.shadow[i + dy * w + dx] == b.shadow[i] && b.mask[i + dy * w + dx];
+        if (!same) continue;
+        ++ends;
+        EXPECT_EQ(a.shadow[i], b.shadow[i]) << technique << " at " << x << "," << y;
+        EXPECT_EQ(a.visibility[i], b.visibility[i]) << technique << " at " << x << "," << y;
+      }
+    const double rms = std::sqrt(sum / (w * h));
+    std::printf("%s: %d penumbra pixels, %d ends, largest difference %.4f, rms %.5f\n", technique,
+                penumbra, ends, worst, rms);
+    EXPECT_GT(penumbra, 1000) << technique;  // a penumbra wide enough to interpolate across
+    EXPECT_GT(ends, 2000) << technique;
+    EXPECT_LT(worst, 1.0f / 16.0f + 0.01f) << technique;
+    EXPECT_LT(rms, 0.004) << technique;
+  }
+}
+
+// It runs where the technique is dearer than a few lookups a point and the receiver is a plane
+// whose shadow is not kept: not for hard shadows, not with the key off, not while the maps are
+// reused (the receiver's texture answers then).
+TEST(CoarseReceiver, RunsOnlyWhereItSparesWork) {
+  fss::test::gl_context();
+  {
+    fss::Renderer r(penumbra_scene("hard", true));
+    r.render();
+    EXPECT_FALSE(r.stats().coarse_receiver);
+  }
+  {
+    fss::Renderer r(penumbra_scene("fuzzy", true));
+    r.render();
+    EXPECT_TRUE(r.stats().coarse_receiver);
+    r.render();  // the maps reused: the receiver's cache
+    EXPECT_EQ(r.stats().shadow_passes, 1u);
+    EXPECT_FALSE(r.stats().coarse_receiver);
+  }
+}
