@@ -76,6 +76,7 @@ struct RenderStats {
   // The samples of the objects' surface lattices (shading/surface_cache.h) at their last fill:
   // while the maps are reused, for techniques dearer than a few lookups a point.
   std::uint64_t surface_cache_samples = 0;
+  std::uint64_t surface_cache_bytes = 0;  // their buffers' size
   // A depth receiver's pixels of the last render() (not draw(), which does not count) that
   // took their shadow from an earlier frame's record and those that ran the technique, while
   // the maps are reused (0 and 0 otherwise).

@@ -239,7 +239,7 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
             fills = renderer.stats().shadow_cache_fills;
             spdlog::info("{} {}: caches filled in a {:.0f} ms frame ({} surface samples, {:.0f} MB)",
                          spec.name, tech, ms, renderer.stats().surface_cache_samples,
-                         renderer.stats().surface_cache_samples * 32.0 / (1 << 20));
+                         renderer.stats().surface_cache_bytes / double(1 << 20));
           }
           ++done;
           report(fmt::format("{} {}", spec.name, tech));

@@ -13,7 +13,8 @@ in vec3 v_vertex_aov;  // surface.vert: the vertices' shadow, visibility, distan
 layout(std430, binding = 2) readonly buffer FssMeshVertices { float fss_mesh_vertices[]; };
 layout(std430, binding = 3) readonly buffer FssMeshIndices { uint fss_mesh_indices[]; };
 layout(std430, binding = 4) readonly buffer FssLatticeMeta { uint fss_lattice_meta[]; };
-layout(std430, binding = 5) readonly buffer FssLattice { vec4 fss_lattice[]; };
+// Three half-float pairs a sample (surface_cache.frag): half the fetches of two vec4.
+layout(std430, binding = 5) readonly buffer FssLattice { uint fss_lattice[]; };
 uniform mat4 u_model;
 vec3 fss_mesh_world(uint v) {
   return (u_model * vec4(fss_mesh_vertices[8u * v], fss_mesh_vertices[8u * v + 1u],
@@ -22,6 +23,13 @@ vec3 fss_mesh_world(uint v) {
 // Sample (i, j) of a lattice of R segments: rows of R + 1 - j samples (surface_cache.frag).
 uint fss_lattice_index(uint base, int R, int i, int j) {
   return base + uint(j * (R + 1) - j * (j - 1) / 2 + i);
+}
+// Sample k's shadow, visibility, distance (aov) and direct light, weighted by w, added on.
+void fss_lattice_add(uint k, float w, inout vec3 aov, inout vec3 direct) {
+  vec2 a = unpackHalf2x16(fss_lattice[3u * k]), b = unpackHalf2x16(fss_lattice[3u * k + 1u]),
+       c = unpackHalf2x16(fss_lattice[3u * k + 2u]);
+  aov += w * vec3(a, b.x);
+  direct += w * vec3(b.y, c);
 }
 // The shadow, visibility, distance (aov) and unshadowed direct light at P on this side of
 // triangle `tri`: its lattice's samples at the corners of the lattice cell P lies in, weighted
@@ -65,9 +73,11 @@ void fss_surface_cached(int tri, bool front, vec3 P, out vec3 aov, out vec3 dire
     d = fss_lattice_index(base, R, i + 1, j);
     w = vec3(f.x + f.y - 1.0, 1.0 - f.x, 1.0 - f.y);
   }
-  aov = w.x * fss_lattice[2u * a].xyz + w.y * fss_lattice[2u * c].xyz + w.z * fss_lattice[2u * d].xyz;
-  direct = w.x * fss_lattice[2u * a + 1u].rgb + w.y * fss_lattice[2u * c + 1u].rgb +
-           w.z * fss_lattice[2u * d + 1u].rgb;
+  aov = vec3(0.0);
+  direct = vec3(0.0);
+  fss_lattice_add(a, w.x, aov, direct);
+  fss_lattice_add(c, w.y, aov, direct);
+  fss_lattice_add(d, w.z, aov, direct);
 }
 #endif
 uniform vec3 u_albedo;   // linear; the base colour factor

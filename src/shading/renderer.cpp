@@ -698,6 +698,7 @@ struct Renderer::Impl {
     surface_cache.fill(surface_cache_program.get(), empty_vao.get(),
                        [this](GLuint program, std::size_t i) { set_model(program, i); });
     stats.surface_cache_samples = surface_cache.samples();
+    stats.surface_cache_bytes = surface_cache.samples() * SurfaceCache::kSampleBytes;
   }
 
   // A motion that mirrors (negative determinant) turns the mesh's winding around.

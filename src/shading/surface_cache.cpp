@@ -149,7 +149,7 @@ void SurfaceCache::layout(const std::vector<Object>& objects, const View& view) 
     make(po.meta, meta.data(), meta.size() * sizeof(std::uint32_t));
     if (jobs.empty()) jobs.push_back(0);
     make(po.jobs, jobs.data(), jobs.size() * sizeof(std::uint32_t));
-    make(po.samples, nullptr, static_cast<std::size_t>(base) * 32);
+    make(po.samples, nullptr, static_cast<std::size_t>(base) * kSampleBytes);
   }
 }
 

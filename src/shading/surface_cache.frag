@@ -8,7 +8,9 @@
 // and with the interpolated normal the object pass sees there.
 layout(std430, binding = 2) readonly buffer FssMeshVertices { float fss_mesh_vertices[]; };
 layout(std430, binding = 3) readonly buffer FssMeshIndices { uint fss_mesh_indices[]; };
-layout(std430, binding = 5) writeonly buffer FssLatticeOut { vec4 fss_lattice_out[]; };
+// Three half-float pairs a sample (shading/surface_cache.h, kSampleBytes): shadow and
+// visibility, distance and the direct light's red, its green and blue.
+layout(std430, binding = 5) writeonly buffer FssLatticeOut { uint fss_lattice_out[]; };
 layout(std430, binding = 6) readonly buffer FssLatticeJobs { uint fss_lattice_jobs[]; };
 uniform mat4 u_model;
 uniform mat3 u_normal_matrix;
@@ -48,6 +50,8 @@ void main() {
   float shadow, visibility, distance;
   fss_technique(P, N, shadow, visibility, distance);
   uint o = u_sample_base + uint(id);
-  fss_lattice_out[2u * o] = vec4(shadow, visibility, distance, 1.0);
-  fss_lattice_out[2u * o + 1u] = vec4(fss_lambert(P, N), 1.0);
+  vec3 direct = fss_lambert(P, N);
+  fss_lattice_out[3u * o] = packHalf2x16(vec2(shadow, visibility));
+  fss_lattice_out[3u * o + 1u] = packHalf2x16(vec2(distance, direct.r));
+  fss_lattice_out[3u * o + 2u] = packHalf2x16(direct.gb);
 }

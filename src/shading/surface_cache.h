@@ -28,7 +28,10 @@ class SurfaceCache {
  public:
   // The samples' largest spacing in pixels at layout; kept up to a quarter closer (below).
   static constexpr float kSpacing = 0.75f;
-  // At most this many samples over all objects (two vec4 each: 32 bytes); past it the
+  // A sample's shadow, visibility, distance and direct light as three half-float pairs
+  // (surface_cache.frag): half floats hold 0 and 1 exactly and the rest to 2^-11.
+  static constexpr std::size_t kSampleBytes = 12;
+  // At most this many samples over all objects (kSampleBytes each); past it the
   // spacing grows until they fit.
   static constexpr std::size_t kMaxSamples = std::size_t{1} << 22;
   static constexpr int kMaxLattice = 32;  // samples along an edge, less one
