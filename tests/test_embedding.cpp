@@ -65,8 +65,18 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, own_texture);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  // A caller that last wrote depth only: draw() still writes its colour (the receiver's
+  // half-resolution samples included: this scene runs them, docs/rendering.md).
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
 
-  r.draw(t.fbo, size, size, true);
+  // A renderer of its own, whose first frame this is: nothing of the offscreen render's
+  // (the half-resolution samples) is there to be reused.
+  Renderer d(s);
+  d.draw(t.fbo, size, size, true);
+  GLboolean mask[4] = {GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE};
+  glGetBooleanv(GL_COLOR_WRITEMASK, mask);
+  EXPECT_FALSE(mask[0] || mask[1] || mask[2] || mask[3]);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
 
   GLint tex = 0, src = 0, dst = 0, unit2 = 0, active = 0;
   glGetIntegerv(GL_ACTIVE_TEXTURE, &active);

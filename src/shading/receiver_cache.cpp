@@ -67,6 +67,7 @@ void ReceiverCache::fill(GLuint program, GLuint empty_vao, const ShadowRegion& r
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
   glDisable(GL_FRAMEBUFFER_SRGB);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);  // whatever a caller left (the guard restores it)
   glUseProgram(program);
   glProgramUniform3fv(program, glGetUniformLocation(program, "u_region_origin"), 1,
                       glm::value_ptr(region.origin));

@@ -770,6 +770,9 @@ struct Renderer::Impl {
     glGetIntegerv(GL_SCISSOR_BOX, caller_box);
     const bool caller_scissor = glIsEnabled(GL_SCISSOR_TEST);
     glDisable(GL_SCISSOR_TEST);
+    // The clear and the draw write every channel whatever mask a caller left (the guard puts
+    // it back).
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     const float none[4] = {-2.0f, 1.0f, 1.0f, 1.0f};
     glClearNamedFramebufferfv(coarse_fbo.get(), GL_COLOR, 0, none);
     const glm::ivec4 box = coarse_box(cw, ch, vp);
@@ -926,6 +929,9 @@ struct Renderer::Impl {
       glEnable(GL_FRAMEBUFFER_SRGB);
     }
     glViewport(0, 0, w, h);
+    // Whatever colour mask a caller left (draw(); the guard puts it back): the background
+    // and the passes below write colour, and alpha only offscreen.
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, offscreen ? GL_TRUE : GL_FALSE);
     glDisable(GL_CULL_FACE);
     glEnable(GL_FRAMEBUFFER_SRGB);
     if (offscreen && ms_fbo) {
