@@ -291,7 +291,7 @@ void write_results(const fs::path& out, const std::vector<EvalRow>& rows, const 
       "showing the ground that catches the shadow, *object* = pixels on the objects themselves "
       "(self-shadowing); each pixel is in one of the two. gpu_ms = median of the "
       "shadow + main pass GPU times (timer queries) over the timed frames, shadow maps re-rendered "
-      "every frame.\n",
+      "every frame; a scene's techniques render their frames in turns, one frame each a round.\n",
       gl);
   std::string current;
   for (auto& r : rows) {
@@ -360,7 +360,9 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
   std::vector<EvalRow> rows;
   std::map<std::string, ReferenceInfo> refs;
   std::string gl = gl_renderer_string();
-  ProgressBar progress("eval", scenes.size() * (specs.size() + (opt.reference_noise ? 2 : 1)));
+  // Each reference, each technique's frames (rendered in turns, below) and its scoring.
+  const std::size_t per_technique = static_cast<std::size_t>(opt.warmup + opt.frames) + 1;
+  ProgressBar progress("eval", scenes.size() * (specs.size() * per_technique + (opt.reference_noise ? 2 : 1)));
   for (auto& scene : scenes) {
     const std::string name = scene.file.stem().string();
     const int samples = opt.reference_samples.value_or(scene.render.reference_samples);
@@ -381,6 +383,11 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
     // Meshes, photo and panorama lights are loaded once per scene: the technique, its parts
     // and its options do not enter the preparation.
     const PreparedScene prepared = prepare_scene_with_environment(scene);
+    // Every technique's renderer first, then the timed frames in turns (one frame of each
+    // technique, round after round): this machine's speed drifts by a third over minutes, and
+    // turns put every technique of a scene under the same drift, so that their ratios are
+    // measured side by side rather than minutes apart.
+    std::vector<std::unique_ptr<Renderer>> renderers;
     for (auto& spec : specs) {
       PreparedScene p = prepared;
       Scene& s = p.scene;
@@ -389,21 +396,31 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
       if (opt.shadow_lod) s.render.shadow_lod = *opt.shadow_lod;
       // A shipped system's name ("fuzzy:16@paper-minmax") as it is; a file relative to here.
       if (!spec.fis.empty()) s.render.technique_options.set("fis", fis_value_from_command_line(spec.fis));
-      Renderer renderer(std::move(p));
-      Frame frame;
-      for (int i = 0; i < opt.warmup; ++i) {
-        renderer.invalidate_shadows();
-        frame = renderer.render();
+      renderers.push_back(std::make_unique<Renderer>(std::move(p)));
+    }
+    const std::size_t n = specs.size();
+    std::vector<Frame> frames(n);
+    std::vector<std::vector<double>> ms(n), shadow_ms(n), main_ms(n);
+    for (int i = 0; i < opt.warmup; ++i)
+      for (std::size_t k = 0; k < n; ++k) {
+        renderers[k]->invalidate_shadows();
+        frames[k] = renderers[k]->render();
+        progress.advance();
       }
-      std::vector<double> ms, shadow_ms, main_ms;
-      for (int i = 0; i < opt.frames; ++i) {
-        renderer.invalidate_shadows();
-        frame = renderer.render();
-        const PassTimes& t = renderer.stats().gpu;
-        shadow_ms.push_back(std::max(t.shadow_ms, 0.0));
-        main_ms.push_back(std::max(t.main_ms, 0.0));
-        ms.push_back(shadow_ms.back() + main_ms.back());
+    for (int i = 0; i < opt.frames; ++i)
+      for (std::size_t k = 0; k < n; ++k) {
+        renderers[k]->invalidate_shadows();
+        frames[k] = renderers[k]->render();
+        const PassTimes& t = renderers[k]->stats().gpu;
+        shadow_ms[k].push_back(std::max(t.shadow_ms, 0.0));
+        main_ms[k].push_back(std::max(t.main_ms, 0.0));
+        ms[k].push_back(shadow_ms[k].back() + main_ms[k].back());
+        progress.advance();
       }
+    for (std::size_t k = 0; k < n; ++k) {
+      const TechniqueSpec& spec = specs[k];
+      Renderer& renderer = *renderers[k];
+      Frame& frame = frames[k];
       if (opt.reused) {
         // Camera-only changes: the maps stay, the shadow caches are filled on the first and
         // read from then on. The camera pans onto the scored view over three frames (3.3, 2.2
@@ -422,9 +439,9 @@ std::vector<EvalRow> run_eval(const EvalOptions& opt) {
       row.technique = spec.label;
       row.parts = renderer.stats().parts;
       row.metrics = compare_shadow(ref, frame);
-      row.gpu_ms = median(ms);
-      row.shadow_ms = median(shadow_ms);
-      row.main_ms = median(main_ms);
+      row.gpu_ms = median(ms[k]);
+      row.shadow_ms = median(shadow_ms[k]);
+      row.main_ms = median(main_ms[k]);
       int hw, hh;
       auto heat = error_heat_map(ref.shadow, frame.shadow, ref.mask, ref.width, ref.height, 0.5f, hw, hh);
       write_png(opt.out / fmt::format("{}-{}-error.png", name, safe_name(spec.label)), hw, hh, 3, heat.data());
