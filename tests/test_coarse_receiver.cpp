@@ -78,12 +78,20 @@ TEST(CoarseReceiver, AgreesWithThePerPixelTechniqueAndKeepsTheEnds) {
 }
 
 // It runs where the technique is dearer than a few lookups a point and the receiver is a plane
-// whose shadow is not kept: not for hard shadows, not with the key off, not while the maps are
-// reused (the receiver's texture answers then).
+// whose shadow is not kept: not for hard shadows, not for the default fuzzy with 4 parts
+// (Technique::coarse_receiver_pays), not with the key off, not while the maps are reused (the
+// receiver's texture answers then).
 TEST(CoarseReceiver, RunsOnlyWhereItSparesWork) {
   fss::test::gl_context();
   {
     fss::Renderer r(penumbra_scene("hard", true));
+    r.render();
+    EXPECT_FALSE(r.stats().coarse_receiver);
+  }
+  {
+    fss::Scene s = penumbra_scene("fuzzy", true);
+    s.lights[0].parts = 4;
+    fss::Renderer r(s);
     r.render();
     EXPECT_FALSE(r.stats().coarse_receiver);
   }

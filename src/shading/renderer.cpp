@@ -736,10 +736,12 @@ struct Renderer::Impl {
 
   // The plane receiver runs its technique at half resolution first where that spares
   // anything: a plane (not a depth receiver) whose shadow is not kept in its texture, for a
-  // technique dearer than a few lookups a point.
+  // technique dearer than a few lookups a point whose answers interpolate
+  // (Technique::coarse_receiver_pays).
   bool coarse_receiver(bool receiver_cached, bool history) const {
     return scene.render.coarse_receiver && scene.receiver.enabled && scene.receiver.depth.empty() &&
-           !receiver_cached && !history && dear_technique();
+           !receiver_cached && !history && dear_technique() &&
+           technique->coarse_receiver_pays(maps->count());
   }
 
   void coarse_pass(int w, int h, const glm::mat4& vp) {
