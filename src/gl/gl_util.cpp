@@ -223,4 +223,14 @@ Texture make_linear_texture(GLenum format, int w, int h) {
   return t;
 }
 
+Framebuffer make_color_framebuffer(GLuint texture, const char* what, int w, int h) {
+  GLuint id;
+  glCreateFramebuffers(1, &id);
+  Framebuffer f(id);
+  glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, texture, 0);
+  if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw RuntimeError(fmt::format("{} framebuffer ({} x {}) is incomplete", what, w, h));
+  return f;
+}
+
 }  // namespace fss::gl

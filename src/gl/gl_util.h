@@ -95,6 +95,10 @@ void set_filter_clamped(GLuint texture, GLenum min_filter, GLenum mag_filter);
 // A w x h 2D texture of one level in `format`, bilinear and clamped (set_filter_clamped).
 Texture make_linear_texture(GLenum format, int w, int h);
 
+// A framebuffer whose one colour attachment is `texture` (w x h); RuntimeError naming `what`
+// if the GL finds it incomplete.
+Framebuffer make_color_framebuffer(GLuint texture, const char* what, int w, int h);
+
 // GPU timestamp query pairs kept in a ring so that reading a result never stalls the frame
 // that is being issued (results arrive a few frames late).
 class GpuTimer {

@@ -21,15 +21,6 @@ uniform vec4 u_region;  // lo.x, lo.y, hi.x, hi.y in the plane's axes
 uniform bool u_cached;
 uniform sampler2D u_cache;
 uniform vec4 u_cache_rect;
-// While the maps are fresh: the technique's output at half resolution (receiver_coarse.frag,
-// render.coarse_receiver), taken where the four coarse samples around this pixel all hit the
-// receiver (a shadow of -2 says one did not) and their shadows differ by at most
-// u_coarse_tolerance; the technique runs here
-// otherwise.
-uniform bool u_coarse;
-uniform sampler2D u_coarse_tex;
-uniform vec2 u_full_size;
-uniform float u_coarse_tolerance;
 // The receiver's rectangle (centre, unit axes, half extents) and the band inside its edge
 // over which the shadow fades out (receiver.fade; 0 = none).
 uniform vec3 u_rect_center, u_rect_u, u_rect_v;
@@ -37,6 +28,14 @@ uniform vec2 u_rect_half;
 uniform float u_fade;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_aov;  // shadow, visibility, distance, mask
+#ifdef FSS_RECEIVER_COARSE
+// While the maps are fresh: the technique's output at half resolution (receiver_coarse.frag,
+// render.coarse_receiver), taken where the four coarse samples around this pixel all hit the
+// receiver (a shadow of -2 says one did not) and their shadows differ by at most
+// u_coarse_tolerance; the technique runs here otherwise.
+uniform sampler2D u_coarse_tex;
+uniform vec2 u_full_size;
+uniform float u_coarse_tolerance;
 // The coarse samples' answer here, when they agree (above), interpolated bilinearly.
 bool fss_from_coarse(out float shadow, out float visibility, out float distance) {
   vec2 uv = gl_FragCoord.xy / u_full_size;
@@ -56,6 +55,7 @@ bool fss_from_coarse(out float shadow, out float visibility, out float distance)
   distance = c.z;
   return true;
 }
+#endif
 void main() {
   vec3 N = normalize(v_normal);
   float shadow = 0.0, visibility = 1.0, distance = 1.0;
@@ -69,8 +69,10 @@ void main() {
     distance = c.z;
   }
 #ifndef FSS_RECEIVER_CACHED
-  else if (!lit && u_coarse && fss_from_coarse(shadow, visibility, distance)) {
+#ifdef FSS_RECEIVER_COARSE
+  else if (!lit && fss_from_coarse(shadow, visibility, distance)) {
   }
+#endif
   else if (!lit) {
 #ifdef FSS_RECEIVER_HISTORY
     // No texture cache (a depth receiver): earlier frames' answer where one fits

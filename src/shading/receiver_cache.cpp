@@ -4,10 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include <fmt/format.h>
 #include <glm/gtc/type_ptr.hpp>
-
-#include "fss/error.h"
 
 namespace fss {
 
@@ -48,12 +45,7 @@ bool ReceiverCache::fit(const ShadowRegion& region, const Receiver& receiver,
     // Half floats hold 0 and 1 exactly (lit stays lit, umbra umbra) and penumbra values to
     // 2^-11: far below any error the evaluation judges.
     texture_ = gl::make_linear_texture(GL_RGBA16F, t.x, t.y);
-    GLuint id;
-    glCreateFramebuffers(1, &id);
-    fbo_ = gl::Framebuffer(id);
-    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, texture_.get(), 0);
-    if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw RuntimeError(fmt::format("receiver cache framebuffer ({} x {}) is incomplete", t.x, t.y));
+    fbo_ = gl::make_color_framebuffer(texture_.get(), "receiver cache", t.x, t.y);
     texels_ = t;
   }
   return true;

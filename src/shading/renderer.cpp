@@ -406,9 +406,13 @@ struct Renderer::Impl {
   }
 
   void build_programs() {
-    receiver_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}},
-                                        kReceiverDefines);
+    // The plain receiver is the one a frame with fresh maps draws (the cached and history
+    // variants answer the others): it holds the half-resolution lookup only where the
+    // technique uses it, which the programs are rebuilt for when it changes.
+    receiver_program = gl::make_program(
+        {{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
+         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}},
+        std::string(kReceiverDefines) + (coarse_receiver() ? "#define FSS_RECEIVER_COARSE 1\n" : ""));
     receiver_history_program = gl::Program();
     receiver_cached_program = gl::Program();
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
@@ -735,13 +739,12 @@ struct Renderer::Impl {
   static constexpr float kCoarseTolerance = 1.0f / 16.0f;
 
   // The plane receiver runs its technique at half resolution first where that spares
-  // anything: a plane (not a depth receiver) whose shadow is not kept in its texture, for a
-  // technique dearer than a few lookups a point whose answers interpolate
-  // (Technique::coarse_receiver_pays).
-  bool coarse_receiver(bool receiver_cached, bool history) const {
+  // anything: a plane (not a depth receiver), for a technique dearer than a few lookups a point
+  // whose answers interpolate (Technique::coarse_receiver_pays), in the frames that draw it
+  // with receiver_program (its shadow kept in no texture nor history).
+  bool coarse_receiver() const {
     return scene.render.coarse_receiver && scene.receiver.enabled && scene.receiver.depth.empty() &&
-           !receiver_cached && !history && dear_technique() &&
-           technique->coarse_receiver_pays(maps->count());
+           dear_technique() && technique->coarse_receiver_pays(maps->count());
   }
 
   void coarse_pass(int w, int h, const glm::mat4& vp) {
@@ -754,12 +757,7 @@ struct Renderer::Impl {
     if (!coarse_tex || cw != coarse_w || ch != coarse_h) {
       // Half floats, as the receiver's cache: 0 and 1 exactly.
       coarse_tex = gl::make_linear_texture(GL_RGBA16F, cw, ch);
-      GLuint id;
-      glCreateFramebuffers(1, &id);
-      coarse_fbo = gl::Framebuffer(id);
-      glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, coarse_tex.get(), 0);
-      if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-        throw RuntimeError(fmt::format("coarse receiver framebuffer ({} x {}) is incomplete", cw, ch));
+      coarse_fbo = gl::make_color_framebuffer(coarse_tex.get(), "coarse receiver", cw, ch);
       coarse_w = cw;
       coarse_h = ch;
     }
@@ -923,7 +921,7 @@ struct Renderer::Impl {
     main_timer.begin();
     // Part of the main pass: timed with it.
     const bool use_history = surface_cached && scene.receiver.enabled && !receiver_cache.valid();
-    const bool coarse = coarse_receiver(receiver_cache.valid(), use_history);
+    const bool coarse = coarse_receiver() && !receiver_cache.valid() && !use_history;
     stats.coarse_receiver = coarse;
     if (coarse) {
       coarse_pass(w, h, vp);
@@ -1017,9 +1015,8 @@ struct Renderer::Impl {
       glProgramUniform1f(rp, glGetUniformLocation(rp, "u_fade"), fade ? scene.receiver.fade : 0.0f);
       glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
       // The coarse samples share the cache's unit: a frame reads one or the other.
-      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse"), coarse);
-      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_tex"), kReceiverCacheUnit);
       if (coarse) {
+        glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_tex"), kReceiverCacheUnit);
         glBindTextureUnit(kReceiverCacheUnit, coarse_tex.get());
         glProgramUniform2f(rp, glGetUniformLocation(rp, "u_full_size"), static_cast<float>(w),
                            static_cast<float>(h));
