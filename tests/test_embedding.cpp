@@ -106,20 +106,25 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
   EXPECT_FALSE(glIsEnabled(GL_DEPTH_TEST));
   EXPECT_FALSE(glIsEnabled(GL_FRAMEBUFFER_SRGB));
 
-  std::vector<std::uint8_t> rgba(size * size * 4);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glGetTextureImage(t.color, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.size()), rgba.data());
+  // The largest difference in code values between the caller's target and a frame.
+  auto worst_difference = [&](const Frame& frame) {
+    std::vector<std::uint8_t> rgba(size * size * 4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(t.color, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.size()),
+                      rgba.data());
+    int worst = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x)
+        for (int c = 0; c < 3; ++c) {
+          int a = rgba[4 * ((size - 1 - y) * size + x) + c];
+          int b = frame.composite[3 * (y * size + x) + c];
+          worst = std::max(worst, std::abs(a - b));
+        }
+    return worst;
+  };
   // The background goes through a textured draw here (sRGB decode, encode) rather than a
   // byte copy: allow one code value.
-  int worst = 0;
-  for (int y = 0; y < size; ++y)
-    for (int x = 0; x < size; ++x)
-      for (int c = 0; c < 3; ++c) {
-        int a = rgba[4 * ((size - 1 - y) * size + x) + c];
-        int b = offscreen.composite[3 * (y * size + x) + c];
-        worst = std::max(worst, std::abs(a - b));
-      }
-  EXPECT_LE(worst, 1);
+  EXPECT_LE(worst_difference(offscreen), 1);
 
   // With the shadow cache on and the camera moving, draw() reads and writes the objects'
   // records through image units 0-3 and counts through atomic counter binding 0: the caller's
@@ -139,6 +144,12 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
     moving.set_camera(c);
     moving.draw(t.fbo, size, size, true);
   }
+  // draw() reads the objects' lattices without their visibility and distance (a shader of its
+  // own, renderer.cpp): its colour is render()'s, from the same lattices.
+  EXPECT_GT(moving.stats().surface_cache_samples, 0u);
+  EXPECT_EQ(moving.stats().shadow_cache_fills, 1u);
+  EXPECT_LE(worst_difference(moving.render()), 1);
+  EXPECT_EQ(moving.stats().shadow_cache_fills, 1u);
   GLint image = 0, access = 0, format = 0, counter = 0;
   glGetIntegeri_v(GL_IMAGE_BINDING_NAME, 2, &image);
   glGetIntegeri_v(GL_IMAGE_BINDING_ACCESS, 2, &access);

@@ -77,6 +77,9 @@ struct RenderStats {
   // while the maps are reused, for techniques dearer than a few lookups a point.
   std::uint64_t surface_cache_samples = 0;
   std::uint64_t surface_cache_bytes = 0;  // their buffers' size
+  // The triangles with a lattice on some side: the object pass draws them apart, with the
+  // shader that reads the lattices; the rest take their vertices' values.
+  std::uint64_t surface_cache_triangles = 0;
   // A depth receiver's pixels of the last render() (not draw(), which does not count) that
   // took their shadow from an earlier frame's record and those that ran the technique, while
   // the maps are reused (0 and 0 otherwise).

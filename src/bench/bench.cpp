@@ -237,8 +237,9 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
           // viewer's first still frame costs once.
           if (renderer.stats().shadow_cache_fills != fills) {
             fills = renderer.stats().shadow_cache_fills;
-            spdlog::info("{} {}: caches filled in a {:.0f} ms frame ({} surface samples, {:.0f} MB)",
+            spdlog::info("{} {}: caches filled in a {:.0f} ms frame ({} surface samples on {} triangles, {:.0f} MB)",
                          spec.name, tech, ms, renderer.stats().surface_cache_samples,
+                         renderer.stats().surface_cache_triangles,
                          renderer.stats().surface_cache_bytes / double(1 << 20));
           }
           ++done;

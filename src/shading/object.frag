@@ -10,49 +10,51 @@ in vec3 v_direct;  // surface.vert: the vertices' unshadowed direct light, while
 // pixel's shadow from its triangle's lattice of samples (shading/surface_cache.h), or from its
 // vertices where the triangle is too small to have one. No technique runs in this variant.
 in vec3 v_vertex_aov;  // surface.vert: the vertices' shadow, visibility, distance
-layout(std430, binding = 2) readonly buffer FssMeshVertices { float fss_mesh_vertices[]; };
-layout(std430, binding = 3) readonly buffer FssMeshIndices { uint fss_mesh_indices[]; };
+// The triangles with a lattice are drawn apart (surface_cache.h, Draw), with
+// FSS_OBJECT_LATTICE: the others' shader holds none of its reads.
+#ifdef FSS_OBJECT_LATTICE
 layout(std430, binding = 4) readonly buffer FssLatticeMeta { uint fss_lattice_meta[]; };
-// Three half-float pairs a sample (surface_cache.frag): half the fetches of two vec4.
+// Slots of three uints (surface_cache.frag): a lattice's header, its barycentric map as two
+// rows of four floats, then its samples, three half-float pairs each.
 layout(std430, binding = 5) readonly buffer FssLattice { uint fss_lattice[]; };
-uniform mat4 u_model;
-vec3 fss_mesh_world(uint v) {
-  return (u_model * vec4(fss_mesh_vertices[8u * v], fss_mesh_vertices[8u * v + 1u],
-                         fss_mesh_vertices[8u * v + 2u], 1.0)).xyz;
-}
+const uint kHeaderSlots = 3u;
 // Sample (i, j) of a lattice of R segments: rows of R + 1 - j samples (surface_cache.frag).
-uint fss_lattice_index(uint base, int R, int i, int j) {
-  return base + uint(j * (R + 1) - j * (j - 1) / 2 + i);
+uint fss_lattice_index(uint first, int R, int i, int j) {
+  return first + uint(j * (R + 1) - j * (j - 1) / 2 + i);
 }
-// Sample k's shadow, visibility, distance (aov) and direct light, weighted by w, added on.
+// Sample k's shadow, direct light and (unless only the composite is drawn) visibility and
+// distance, weighted by w, added on.
 void fss_lattice_add(uint k, float w, inout vec3 aov, inout vec3 direct) {
-  vec2 a = unpackHalf2x16(fss_lattice[3u * k]), b = unpackHalf2x16(fss_lattice[3u * k + 1u]),
-       c = unpackHalf2x16(fss_lattice[3u * k + 2u]);
-  aov += w * vec3(a, b.x);
-  direct += w * vec3(b.y, c);
+  vec2 a = unpackHalf2x16(fss_lattice[3u * k]), b = unpackHalf2x16(fss_lattice[3u * k + 1u]);
+  direct += w * vec3(a.y, b);
+#ifdef FSS_OBJECT_COMPOSITE
+  aov.x += w * a.x;
+#else
+  aov += w * vec3(a.x, unpackHalf2x16(fss_lattice[3u * k + 2u]));
+#endif
 }
+float fss_lattice_float(uint k) { return uintBitsToFloat(fss_lattice[k]); }
 // The shadow, visibility, distance (aov) and unshadowed direct light at P on this side of
 // triangle `tri`: its lattice's samples at the corners of the lattice cell P lies in, weighted
 // by P's barycentric coordinates in that cell (linear across it, as the mesh colours are).
 void fss_surface_cached(int tri, bool front, vec3 P, out vec3 aov, out vec3 direct) {
   uint m = fss_lattice_meta[2 * tri + (front ? 0 : 1)];
-  if (m == 0u) {  // no lattice: at most kSpacing pixels long, lit or in umbra at all three
-                  // vertices, or facing away
+  if (m == 0u) {  // no lattice on this side (the other has one): at most kSpacing pixels
+                  // long, lit or in umbra at all three vertices, or facing away
     aov = v_vertex_aov;
     direct = v_direct;
     return;
   }
   int R = int(m >> 26u);
-  uint base = m & 0x3FFFFFFu;
-  vec3 p0 = fss_mesh_world(fss_mesh_indices[3 * tri]);
-  vec3 e0 = fss_mesh_world(fss_mesh_indices[3 * tri + 1]) - p0;
-  vec3 e1 = fss_mesh_world(fss_mesh_indices[3 * tri + 2]) - p0;
-  vec3 e2 = P - p0;
-  float d00 = dot(e0, e0), d01 = dot(e0, e1), d11 = dot(e1, e1);
-  float d20 = dot(e2, e0), d21 = dot(e2, e1);
-  float den = max(d00 * d11 - d01 * d01, 1e-30);
-  vec2 b = clamp(vec2(d11 * d20 - d01 * d21, d00 * d21 - d01 * d20) / den, 0.0, 1.0);
+  uint header = m & 0x3FFFFFFu;
+  uint h = 3u * header;
+  vec2 b = vec2(dot(vec3(fss_lattice_float(h), fss_lattice_float(h + 1u), fss_lattice_float(h + 2u)), P) +
+                    fss_lattice_float(h + 3u),
+                dot(vec3(fss_lattice_float(h + 4u), fss_lattice_float(h + 5u), fss_lattice_float(h + 6u)), P) +
+                    fss_lattice_float(h + 7u));
+  b = clamp(b, 0.0, 1.0);
   if (b.x + b.y > 1.0) b /= b.x + b.y;
+  uint first = header + kHeaderSlots;
   vec2 u = b * float(R);
   int i = min(int(u.x), R - 1);
   int j = min(int(u.y), R - 1 - i);
@@ -62,15 +64,15 @@ void fss_surface_cached(int tri, bool front, vec3 P, out vec3 aov, out vec3 dire
   if (f.x + f.y <= 1.0 || i + j == R - 1) {
     // The cell (i, j), (i + 1, j), (i, j + 1); at the lattice's far edge only this one.
     f = f.x + f.y > 1.0 ? f / (f.x + f.y) : f;
-    a = fss_lattice_index(base, R, i, j);
-    c = fss_lattice_index(base, R, i + 1, j);
-    d = fss_lattice_index(base, R, i, j + 1);
+    a = fss_lattice_index(first, R, i, j);
+    c = fss_lattice_index(first, R, i + 1, j);
+    d = fss_lattice_index(first, R, i, j + 1);
     w = vec3(1.0 - f.x - f.y, f.x, f.y);
   } else {
     // The cell (i + 1, j + 1), (i, j + 1), (i + 1, j).
-    a = fss_lattice_index(base, R, i + 1, j + 1);
-    c = fss_lattice_index(base, R, i, j + 1);
-    d = fss_lattice_index(base, R, i + 1, j);
+    a = fss_lattice_index(first, R, i + 1, j + 1);
+    c = fss_lattice_index(first, R, i, j + 1);
+    d = fss_lattice_index(first, R, i + 1, j);
     w = vec3(f.x + f.y - 1.0, 1.0 - f.x, 1.0 - f.y);
   }
   aov = vec3(0.0);
@@ -79,7 +81,8 @@ void fss_surface_cached(int tri, bool front, vec3 P, out vec3 aov, out vec3 dire
   fss_lattice_add(c, w.y, aov, direct);
   fss_lattice_add(d, w.z, aov, direct);
 }
-#endif
+#endif  // FSS_OBJECT_LATTICE
+#endif  // FSS_OBJECT_CACHED
 uniform vec3 u_albedo;   // linear; the base colour factor
 // The base colour texture, an sRGB texture so that sampling returns linear values (glTF 2.0,
 // 3.9.2: albedo = factor * texture). Untextured objects get a 1x1 white texel: exactly 1.0.
@@ -101,8 +104,12 @@ void main() {
   // maps are reused").
   bool cached = u_vertex_cached && front;
 #ifdef FSS_OBJECT_CACHED
+#ifdef FSS_OBJECT_LATTICE
   vec3 aov, direct;
   fss_surface_cached(gl_PrimitiveID, front, v_world, aov, direct);
+#else
+  vec3 aov = v_vertex_aov, direct = v_direct;
+#endif
   // Exactly lit and exactly umbra where all three samples are (half the pixels of a lit
   // object: no rounding may move them).
   shadow = aov.x >= 0.9999 ? 1.0 : aov.x <= 0.0001 ? 0.0 : aov.x;

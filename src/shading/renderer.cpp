@@ -245,10 +245,14 @@ struct Renderer::Impl {
   // nor counters: with them llvmpipe took 1.26x longer over a reused fuzzy frame (Elephant 106
   // against 84 ms), though the history's branch never ran.
   gl::Program receiver_history_program;
-  // The objects while their surface cache answers (shading/surface_cache.h): the lattices or
-  // the vertices, no technique in the shader. Only while the maps are reused, so that a frame
+  // The objects while their surface cache answers (shading/surface_cache.h), the triangles
+  // without a lattice: their vertices' values, no technique in the shader. Only while the maps are reused, so that a frame
   // whose maps were just drawn (the paper's frame) runs the shader it always ran.
   gl::Program object_cached_program;
+  // The same for the triangles with a lattice (SurfaceCache::Draw), for render() and for
+  // draw(), which writes only the colour: there the lattice reads skip the samples' visibility
+  // and distance (a third fewer fetches).
+  gl::Program object_lattice_program, object_lattice_composite_program;
   // The receiver while its texture cache answers: the cache or lit, no technique in the shader
   // at all. With the technique behind a branch that never ran there, the two-round blocker
   // search (src/fuzzy/features.cpp) made llvmpipe's reused fuzzy frame 1.15-1.2x longer on the
@@ -419,6 +423,8 @@ struct Renderer::Impl {
                                        {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}},
                                       object_defines());
     object_cached_program = gl::Program();
+    object_lattice_program = gl::Program();
+    object_lattice_composite_program = gl::Program();
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
     depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
@@ -434,7 +440,8 @@ struct Renderer::Impl {
   // `program`: src/shading/<pass>.frag with FSS_<PASS>_<WHAT> defined ("HISTORY": with the
   // shadow history; "CACHED": the receiver from its texture cache alone, the objects from
   // their surface lattices and vertices).
-  GLuint pass_variant(gl::Program& program, const std::string& pass, const char* what) {
+  GLuint pass_variant(gl::Program& program, const std::string& pass, const char* what,
+                      const char* extra = "") {
     if (!program) {
       std::string define = pass;
       for (char& c : define) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -442,7 +449,7 @@ struct Renderer::Impl {
       const bool history = std::string_view(what) == "HISTORY";
       program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                   {GL_FRAGMENT_SHADER, with_technique(frag.c_str(), history)}},
-                                 fmt::format("#define FSS_{}_{} 1\n", define, what) +
+                                 fmt::format("#define FSS_{}_{} 1\n{}", define, what, extra) +
                                      (pass == "object" ? object_defines() : kReceiverDefines));
     }
     return program.get();
@@ -702,7 +709,8 @@ struct Renderer::Impl {
     surface_cache.fill(surface_cache_program.get(), empty_vao.get(),
                        [this](GLuint program, std::size_t i) { set_model(program, i); });
     stats.surface_cache_samples = surface_cache.samples();
-    stats.surface_cache_bytes = surface_cache.samples() * SurfaceCache::kSampleBytes;
+    stats.surface_cache_bytes = surface_cache.bytes();
+    stats.surface_cache_triangles = surface_cache.lattice_triangles();
   }
 
   // A motion that mirrors (negative determinant) turns the mesh's winding around.
@@ -1039,27 +1047,58 @@ struct Renderer::Impl {
     // write depth themselves.
     glDepthFunc(prepass ? GL_EQUAL : GL_LESS);
     glDepthMask(prepass ? GL_FALSE : GL_TRUE);
+    // While the surface cache answers, an object is two draws (SurfaceCache::Draw): the
+    // triangles its vertices answer, then those with a lattice. A draw() reads only the
+    // colour: its lattice reads skip the visibility and distance.
     const GLuint op = surface_cached ? pass_variant(object_cached_program, "object", "CACHED")
                                      : object_program.get();
-    bind_shadowing(op, vp);
-    GLint albedo_loc = glGetUniformLocation(op, "u_albedo");
+    const GLuint lattice_op =
+        !surface_cached ? 0
+        : offscreen     ? pass_variant(object_lattice_program, "object", "CACHED",
+                                       "#define FSS_OBJECT_LATTICE 1\n")
+                        : pass_variant(object_lattice_composite_program, "object", "CACHED",
+                                       "#define FSS_OBJECT_LATTICE 1\n#define FSS_OBJECT_COMPOSITE 1\n");
     const bool vertex_cached = vertex_cache_valid;  // never filled with the cache off
-    glProgramUniform1i(op, glGetUniformLocation(op, "u_vertex_cached"), vertex_cached);
-    glProgramUniform1i(op, glGetUniformLocation(op, "u_composite_only"), !offscreen);
-    if (use_history) history.set_uniforms(op, vp, proj);
-    const GLint flip_loc = glGetUniformLocation(op, "u_flip_facing");
-    glProgramUniform1i(op, glGetUniformLocation(op, "u_base_color"),
-                       kBaseColorUnit);
+    for (GLuint program : {op, lattice_op}) {
+      if (program == 0) continue;
+      bind_shadowing(program, vp);
+      glProgramUniform1i(program, glGetUniformLocation(program, "u_vertex_cached"), vertex_cached);
+      glProgramUniform1i(program, glGetUniformLocation(program, "u_composite_only"), !offscreen);
+      if (use_history) history.set_uniforms(program, vp, proj);
+      glProgramUniform1i(program, glGetUniformLocation(program, "u_base_color"), kBaseColorUnit);
+    }
+    // Object i's uniforms on `program` (bound for the draw).
+    auto object_uniforms = [&](GLuint program, std::size_t i) {
+      glUseProgram(program);
+      glProgramUniform3fv(program, glGetUniformLocation(program, "u_albedo"), 1,
+                          glm::value_ptr(albedo[i]));
+      set_model(program, i);
+      glProgramUniform1i(program, glGetUniformLocation(program, "u_flip_facing"),
+                         glm::determinant(glm::mat3(motion[i])) < 0.0f);
+    };
     for (std::size_t i = 0; i < objects.size(); ++i) {
-      glProgramUniform3fv(op, albedo_loc, 1, glm::value_ptr(albedo[i]));
       glBindTextureUnit(kBaseColorUnit, base_color[i]);
-      set_model(op, i);
-      glProgramUniform1i(op, flip_loc, glm::determinant(glm::mat3(motion[i])) < 0.0f);
       if (vertex_cached) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, vertex_shadow[i].get());
-      if (surface_cached) surface_cache.bind(i);
       set_cull(cull_face(i));
-      glBindVertexArray(objects[i].vao.get());
-      glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
+      const GLuint vao = objects[i].vao.get();
+      glBindVertexArray(vao);
+      if (!surface_cached) {
+        object_uniforms(op, i);
+        glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
+        continue;
+      }
+      const SurfaceCache::Draw d = surface_cache.bind(i);
+      glVertexArrayElementBuffer(vao, d.indices);
+      if (d.plain > 0) {
+        object_uniforms(op, i);
+        glDrawElements(GL_TRIANGLES, d.plain, GL_UNSIGNED_INT, nullptr);
+      }
+      if (d.lattice > 0) {
+        object_uniforms(lattice_op, i);
+        glDrawElements(GL_TRIANGLES, d.lattice, GL_UNSIGNED_INT,
+                       reinterpret_cast<const void*>(static_cast<std::uintptr_t>(d.plain) * sizeof(GLuint)));
+      }
+      glVertexArrayElementBuffer(vao, objects[i].indices.get());
     }
     glDisable(GL_CULL_FACE);
     glDepthFunc(GL_LESS);

@@ -11,10 +11,14 @@ namespace {
 // Samples of a lattice of R segments an edge: (R + 1)(R + 2) / 2 (surface_cache.frag).
 std::uint32_t lattice_samples(int r) { return static_cast<std::uint32_t>((r + 1) * (r + 2) / 2); }
 
+// The slots a lattice of R takes: its header and its samples.
+std::uint32_t lattice_slots(int r) { return SurfaceCache::kHeaderSlots + lattice_samples(r); }
+
 // A triangle's lattice entry (object.frag): 0 = its vertices answer, else R in the top six
-// bits and the first sample's index below.
+// bits and the slot of the lattice's header below.
 constexpr int kBaseBits = 26;
-static_assert(SurfaceCache::kMaxSamples < (std::size_t{1} << kBaseBits));
+// Every lattice holds at least 3 samples, so headers at most double the slots.
+static_assert(2 * SurfaceCache::kMaxSamples < (std::size_t{1} << kBaseBits));
 static_assert(SurfaceCache::kMaxLattice < 64);
 
 }  // namespace
@@ -105,7 +109,7 @@ void SurfaceCache::layout(const std::vector<Object>& objects, const View& view) 
     if (total <= kMaxSamples) break;
     spacing_ *= 1.05f * std::sqrt(static_cast<float>(total) / kMaxSamples);
   }
-  samples_ = 0;
+  samples_ = slots_ = lattices_ = 0;
   for (std::size_t o = 0; o < objects.size(); ++o) {
     PerObject& po = objects_[o];
     const std::size_t n = ratio[o].size();
@@ -129,16 +133,35 @@ void SurfaceCache::layout(const std::vector<Object>& objects, const View& view) 
         g.job_offset = static_cast<std::uint32_t>(jobs.size());
         g.count = static_cast<std::uint32_t>(tris.size());
         g.sample_base = base;
-        const std::uint32_t S = lattice_samples(R);
+        const std::uint32_t S = lattice_slots(R);
         for (std::size_t k = 0; k < tris.size(); ++k)
           meta[2 * tris[k] + side] =
               (static_cast<std::uint32_t>(R) << kBaseBits) | (base + static_cast<std::uint32_t>(k) * S);
         jobs.insert(jobs.end(), tris.begin(), tris.end());
         base += g.count * S;
+        samples_ += std::uint64_t{g.count} * lattice_samples(R);
         po.groups.push_back(g);
       }
-    po.samples_count = base;
-    samples_ += base;
+    po.slots = base;
+    slots_ += base;
+    // The triangles in the order the object pass draws them: those its vertices answer on
+    // every side first, then those with a lattice, each part in draw order. The two parts are
+    // two draws with two shaders (draw()), so that the lattice's reads are in no shader
+    // drawing the first: llvmpipe runs both sides of a branch over a block of pixels, so with
+    // one shader every block of the model's sub-pixel triangles paid for them.
+    std::vector<std::uint32_t> order;
+    order.reserve(po.indices.size());
+    std::vector<std::uint32_t> lattice_meta;
+    for (int part = 0; part < 2; ++part)
+      for (std::size_t t = 0; t < n; ++t) {
+        const bool has = meta[2 * t] != 0u || meta[2 * t + 1] != 0u;
+        if (has != (part == 1)) continue;
+        order.insert(order.end(), po.indices.begin() + 3 * t, po.indices.begin() + 3 * t + 3);
+        if (has) lattice_meta.insert(lattice_meta.end(), {meta[2 * t], meta[2 * t + 1]});
+      }
+    po.lattice_triangles = static_cast<std::uint32_t>(lattice_meta.size() / 2);
+    po.plain_triangles = static_cast<std::uint32_t>(n) - po.lattice_triangles;
+    lattices_ += po.lattice_triangles;
     auto make = [](gl::Buffer& buffer, const void* data, std::size_t bytes) {
       GLuint id;
       glCreateBuffers(1, &id);
@@ -146,7 +169,8 @@ void SurfaceCache::layout(const std::vector<Object>& objects, const View& view) 
       glNamedBufferStorage(id, static_cast<GLsizeiptr>(std::max<std::size_t>(bytes, 16)), data,
                            0);
     };
-    make(po.meta, meta.data(), meta.size() * sizeof(std::uint32_t));
+    make(po.draw_indices, order.data(), order.size() * sizeof(std::uint32_t));
+    make(po.meta, lattice_meta.data(), lattice_meta.size() * sizeof(std::uint32_t));
     if (jobs.empty()) jobs.push_back(0);
     make(po.jobs, jobs.data(), jobs.size() * sizeof(std::uint32_t));
     make(po.samples, nullptr, static_cast<std::size_t>(base) * kSampleBytes);
@@ -216,12 +240,12 @@ void SurfaceCache::fill_end() {
   valid_ = true;
 }
 
-void SurfaceCache::bind(std::size_t object) const {
+SurfaceCache::Draw SurfaceCache::bind(std::size_t object) const {
   const PerObject& po = objects_[object];
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kVerticesBinding, po.vertices);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kIndicesBinding, po.index_buffer);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kMetaBinding, po.meta.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSamplesBinding, po.samples.get());
+  return {po.draw_indices.get(), static_cast<GLsizei>(3 * po.plain_triangles),
+          static_cast<GLsizei>(3 * po.lattice_triangles)};
 }
 
 }  // namespace fss

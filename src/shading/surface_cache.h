@@ -29,8 +29,14 @@ class SurfaceCache {
   // The samples' largest spacing in pixels at layout; kept up to a quarter closer (below).
   static constexpr float kSpacing = 0.75f;
   // A sample's shadow, visibility, distance and direct light as three half-float pairs
-  // (surface_cache.frag): half floats hold 0 and 1 exactly and the rest to 2^-11.
+  // (surface_cache.frag): half floats hold 0 and 1 exactly and the rest to 2^-11. The
+  // samples' buffer is counted in slots of this size.
   static constexpr std::size_t kSampleBytes = 12;
+  // Each lattice starts with a header of this many slots: the affine map from a world point
+  // on its triangle to its barycentric coordinates, two rows of four floats (surface_cache.frag
+  // writes it with the samples). A pixel of the object pass reads those 8 floats instead of
+  // the triangle's 3 indices and 9 vertex coordinates, and transforms none of them.
+  static constexpr std::uint32_t kHeaderSlots = 3;
   // At most this many samples over all objects (kSampleBytes each); past it the
   // spacing grows until they fit.
   static constexpr std::size_t kMaxSamples = std::size_t{1} << 22;
@@ -76,25 +82,39 @@ class SurfaceCache {
   // The rule: `now` against the view a cache was made for, whose nearest point lay `nearest`
   // away (also the receiver's texture's, renderer.cpp).
   static bool moved_too_far(const View& now, const View& then, float nearest);
-  // Binds object i's buffers for the object pass (object.frag's FSS_OBJECT_CACHED).
-  void bind(std::size_t object) const;
+  // How the object pass draws an object while its cache answers: its triangles from
+  // `indices`, first `plain` indices that its vertices answer (object.frag without
+  // FSS_OBJECT_LATTICE), then `lattice` indices of triangles with a lattice on some side (with
+  // it; gl_PrimitiveID counts them from 0).
+  struct Draw {
+    GLuint indices = 0;
+    GLsizei plain = 0, lattice = 0;
+  };
+  // Binds object i's buffers for the object pass (object.frag's FSS_OBJECT_LATTICE).
+  Draw bind(std::size_t object) const;
   void invalidate() { valid_ = false; }
   bool valid() const { return valid_; }
   bool laid_out() const { return !objects_.empty(); }
   std::uint64_t samples() const { return samples_; }
+  // Triangles with a lattice on some side.
+  std::uint64_t lattice_triangles() const { return lattices_; }
+  // The samples' buffers, headers included.
+  std::uint64_t bytes() const { return slots_ * kSampleBytes; }
 
  private:
   struct Group {  // the triangles of one lattice size and side, filled by one draw
     int r = 1;
     bool back = false;
-    std::uint32_t job_offset = 0, count = 0, sample_base = 0;
+    std::uint32_t job_offset = 0, count = 0, sample_base = 0;  // sample_base: its first slot
   };
   struct PerObject {
     std::vector<std::uint32_t> indices;  // read back: the triangles in draw order
-    gl::Buffer meta, jobs, samples;
+    // meta: two entries (front, back) a triangle of the lattice draw, in its order.
+    gl::Buffer meta, jobs, samples, draw_indices;
+    std::uint32_t plain_triangles = 0, lattice_triangles = 0;
     std::vector<Group> groups;
     GLuint vertices = 0, index_buffer = 0;
-    std::uint64_t samples_count = 0;
+    std::uint64_t slots = 0;
   };
   void fill_begin(GLuint program, GLuint empty_vao);
   void fill_object(GLuint program, std::size_t i);
@@ -107,7 +127,7 @@ class SurfaceCache {
   View view_;
   float nearest_ = 0.0f;  // the nearest triangle's distance at layout
   float spacing_ = kSpacing;
-  std::uint64_t samples_ = 0;
+  std::uint64_t samples_ = 0, slots_ = 0, lattices_ = 0;
   bool valid_ = false;
 };
 
