@@ -10,21 +10,16 @@ layout(early_fragment_tests) in;
 in vec3 v_world;
 in vec3 v_normal;
 uniform float u_ambient;
-// Where on the plane any shadow can fall (shadowmaps/shadow_region.cpp): outside that
-// rectangle every part is seen with certainty, and the technique would give exactly what is
-// written here (shadow 0, visibility 1, distance 1: no blocked part), so it is not run.
-uniform bool u_region_cull;
-uniform vec3 u_region_origin, u_region_u, u_region_v;
-uniform vec4 u_region;  // lo.x, lo.y, hi.x, hi.y in the plane's axes
+// The rectangle and the shadow region: receiver_plane.glsl. Outside the region the technique
+// would give exactly what is written here (shadow 0, visibility 1, distance 1), so it is not
+// run.
 // While the maps are reused, the technique's output kept over the region clipped to the
 // receiver (shading/receiver_cache.h, receiver_cache.frag), read bilinearly.
 uniform bool u_cached;
 uniform sampler2D u_cache;
 uniform vec4 u_cache_rect;
-// The receiver's rectangle (centre, unit axes, half extents) and the band inside its edge
-// over which the shadow fades out (receiver.fade; 0 = none).
-uniform vec3 u_rect_center, u_rect_u, u_rect_v;
-uniform vec2 u_rect_half;
+// The band inside the receiver's edge over which the shadow fades out (receiver.fade; 0 =
+// none).
 uniform float u_fade;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_aov;  // shadow, visibility, distance, mask
@@ -59,9 +54,8 @@ bool fss_from_coarse(out float shadow, out float visibility, out float distance)
 void main() {
   vec3 N = normalize(v_normal);
   float shadow = 0.0, visibility = 1.0, distance = 1.0;
-  vec3 d = v_world - u_region_origin;
-  vec2 q = vec2(dot(d, u_region_u), dot(d, u_region_v));
-  bool lit = u_region_cull && (any(lessThan(q, u_region.xy)) || any(greaterThan(q, u_region.zw)));
+  vec2 q = fss_region_coords(v_world);
+  bool lit = fss_outside_region(q);
   if (!lit && u_cached) {
     vec3 c = texture(u_cache, (q - u_cache_rect.xy) / (u_cache_rect.zw - u_cache_rect.xy)).xyz;
     shadow = c.x;
@@ -84,8 +78,7 @@ void main() {
   }
 #endif
   if (u_fade > 0.0) {
-    vec3 r = v_world - u_rect_center;
-    vec2 inside = u_rect_half - abs(vec2(dot(r, u_rect_u), dot(r, u_rect_v)));
+    vec2 inside = fss_inside_rect(v_world);
     shadow *= smoothstep(0.0, u_fade, min(inside.x, inside.y));
   }
   // Alpha is the background's transmittance (Frame::transmittance): multiplied the same way.

@@ -32,10 +32,7 @@ glm::ivec2 receiver_cache_texels(const glm::vec4& rect, const ShadowRegion& regi
 bool ReceiverCache::fit(const ShadowRegion& region, const Receiver& receiver,
                         const std::vector<PartGpu>& parts, int max_side, float min_texel) {
   valid_ = false;
-  // Region and receiver share their axes (light_axes of the normal) and origin (receiver.point).
-  const glm::vec2 half = 0.5f * receiver.size;
-  rect_ = glm::vec4(std::max(region.lo.x, -half.x), std::max(region.lo.y, -half.y),
-                    std::min(region.hi.x, half.x), std::min(region.hi.y, half.y));
+  rect_ = region_on_receiver(region, receiver);
   const glm::ivec2 t = receiver_cache_texels(rect_, region, parts, max_side, min_texel);
   if (t.x == 0) {
     texels_ = t;

@@ -8,11 +8,7 @@
 uniform mat4 u_clip_to_world;  // inverse(proj * view)
 uniform vec2 u_full_size;      // the full-resolution picture, pixels
 uniform vec3 u_plane_point, u_plane_normal;
-uniform vec3 u_rect_center, u_rect_u, u_rect_v;
-uniform vec2 u_rect_half;
-uniform bool u_region_cull;
-uniform vec3 u_region_origin, u_region_u, u_region_v;
-uniform vec4 u_region;
+// The rectangle and the shadow region: receiver_plane.glsl.
 // Shadow, visibility, distance; a shadow of -2 where there is no sample (the ray misses the
 // receiver), so that receiver.frag's one gather of the shadows also says whether all four hit.
 layout(location = 0) out vec4 o_coarse;
@@ -26,11 +22,8 @@ void main() {
   o_coarse = vec4(-2.0, 1.0, 1.0, 1.0);
   if (t < 0.0 || t > 1.0) return;  // the ray misses the plane between near and far
   vec3 P = o + t * dir;
-  vec3 r = P - u_rect_center;
-  if (any(greaterThan(abs(vec2(dot(r, u_rect_u), dot(r, u_rect_v))), u_rect_half))) return;
-  vec3 d = P - u_region_origin;
-  vec2 q = vec2(dot(d, u_region_u), dot(d, u_region_v));
-  if (u_region_cull && (any(lessThan(q, u_region.xy)) || any(greaterThan(q, u_region.zw)))) {
+  if (any(lessThan(fss_inside_rect(P), vec2(0.0)))) return;
+  if (fss_outside_region(fss_region_coords(P))) {
     o_coarse = vec4(0.0, 1.0, 1.0, 1.0);  // what the technique gives there (receiver.frag)
     return;
   }

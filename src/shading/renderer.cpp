@@ -405,6 +405,10 @@ struct Renderer::Impl {
       files.emplace_back(technique->name() + " technique's generated GLSL", std::move(g));
     for (auto& f : technique->shader_files()) files.push_back(f);
     if (history) files.push_back("src/shading/shadow_history.glsl");
+    // The plane receiver's passes share its rectangle and region (set_plane_uniforms).
+    const std::string_view m(main);
+    if (m == "src/shading/receiver.frag" || m == "src/shading/receiver_coarse.frag")
+      files.push_back("src/shading/receiver_plane.glsl");
     files.push_back(main);
     return files;
   }
@@ -823,7 +827,8 @@ struct Renderer::Impl {
     const glm::vec2 half = 0.5f * scene.receiver.size;
     glm::vec3 corners[4];
     if (region_cull) {
-      const glm::vec2 lo = glm::max(region.lo, -half), hi = glm::min(region.hi, half);
+      const glm::vec4 rect = region_on_receiver(region, scene.receiver);
+      const glm::vec2 lo(rect.x, rect.y), hi(rect.z, rect.w);
       if (hi.x <= lo.x || hi.y <= lo.y) return glm::ivec4(0);  // no shadow on the receiver
       for (int i = 0; i < 4; ++i)
         corners[i] = region.origin + ((i & 1) ? hi.x : lo.x) * region.u + ((i & 2) ? hi.y : lo.y) * region.v;
@@ -848,7 +853,7 @@ struct Renderer::Impl {
   }
 
   // The receiver's rectangle and shadow region, as receiver.frag and receiver_coarse.frag
-  // read them.
+  // read them (receiver_plane.glsl).
   void set_plane_uniforms(GLuint rp) const {
     const glm::vec3 n = glm::normalize(scene.receiver.normal);
     glm::vec3 u, v;

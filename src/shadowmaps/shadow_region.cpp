@@ -97,4 +97,10 @@ bool receiver_shadow_region(const Receiver& receiver, const std::vector<PartGpu>
   return true;
 }
 
+glm::vec4 region_on_receiver(const ShadowRegion& region, const Receiver& receiver) {
+  const glm::vec2 half = 0.5f * receiver.size;
+  const glm::vec2 lo = glm::max(region.lo, -half), hi = glm::min(region.hi, half);
+  return {lo, hi};
+}
+
 }  // namespace fss

@@ -32,4 +32,9 @@ bool receiver_shadow_region(const Receiver& receiver, const std::vector<PartGpu>
                             const CasterBounds& casters, float reach_texels, float normal_offset,
                             ShadowRegion& region);
 
+// The region clipped to the receiver's rectangle (its size about receiver.point; both share
+// the axes and the origin): lo.x, lo.y, hi.x, hi.y, empty (hi <= lo on an axis) where they do
+// not meet. What the receiver's texture cache covers and the half-resolution pass runs over.
+glm::vec4 region_on_receiver(const ShadowRegion& region, const Receiver& receiver);
+
 }  // namespace fss
