@@ -1,12 +1,14 @@
-// fss bench: the paper's Table 1. Builds the models, then per model and technique draws
-// warm-up frames and timed frames into an offscreen framebuffer, re-rendering the shadow maps
-// every frame, and keeps the medians.
+// fss bench: the paper's Table 1. Builds the models and a renderer per model and technique,
+// then per kind of row (maps re-rendered every frame, maps reused) draws warm-up frames and
+// timed frames into an offscreen framebuffer, one frame of every renderer a round, and keeps
+// the medians.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include <epoxy/gl.h>
@@ -199,96 +201,137 @@ BenchReport run_bench(const BenchOptions& o, const BenchProgress& progress) {
     if (progress) progress(done, total, what);
   };
 
-  std::map<std::filesystem::path, Mesh> sources;
-  OffscreenTarget target(o.width, o.height);
-  for (const auto& spec : models) {
-    const auto want = static_cast<std::size_t>(
-        std::max(1.0, std::round(static_cast<double>(spec.triangles) * o.scale_counts)));
-    report(fmt::format("building {} ({} triangles)", spec.name, want));
-    const BuiltModel built = build_model(spec, want, o, sources);
-    sources.clear();  // the stand-ins share few sources; free the big meshes early
-    for (const auto& tech : o.techniques) {
-      report(fmt::format("{} {}", spec.name, tech));
-      Scene scene = bench_scene(o, built.file, tech);
-      Renderer renderer(prepare_scene_with_environment(scene));
-      for (const auto& maps : o.maps) {
-        const bool reuse = maps == "reused";
-        // The camera moves a little every frame (an AR view), so that a reused frame is a real
-        // camera-only change and not a redraw of the same picture.
-        int frame_index = 0;
-        std::uint64_t fills = renderer.stats().shadow_cache_fills;
-        const Camera camera0 = scene.camera;
-        std::vector<double> wall, shadow, main, gpu;
-        // Pass times arrive through timer queries one frame late: the stats after draw k are
-        // frame k-1's, so frame i's times are read after the next draw.
-        auto frame = [&](bool timed) {
-          if (!reuse) renderer.invalidate_shadows();
-          Camera c = camera0;
-          const float a = 0.01f * static_cast<float>(frame_index++ % 8);
-          c.position.x += a;
-          renderer.set_camera(c);
-          const auto t0 = std::chrono::steady_clock::now();
-          renderer.draw(target.fbo, o.width, o.height);
-          glFinish();
-          const auto t1 = std::chrono::steady_clock::now();
-          const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
-          if (timed) wall.push_back(ms);
-          // The frame that filled the caches (the first to reuse the maps), untimed: what a
-          // viewer's first still frame costs once.
-          if (renderer.stats().shadow_cache_fills != fills) {
-            fills = renderer.stats().shadow_cache_fills;
-            spdlog::info("{} {}: caches filled in a {:.0f} ms frame ({} surface samples on {} triangles, {:.0f} MB)",
-                         spec.name, tech, ms, renderer.stats().surface_cache_samples,
-                         renderer.stats().surface_cache_triangles,
-                         renderer.stats().surface_cache_bytes / double(1 << 20));
-          }
-          ++done;
-          report(fmt::format("{} {}", spec.name, tech));
-        };
-        for (int i = 0; i < o.warmup; ++i) frame(false);
-        auto record = [&] {
-          const PassTimes& p = renderer.stats().gpu;
-          const double shadow_ms = reuse ? 0.0 : p.shadow_ms;  // reused: no shadow pass ran
-          shadow.push_back(shadow_ms);
-          main.push_back(p.main_ms);
-          gpu.push_back(shadow_ms + p.main_ms);
-        };
-        for (int i = 0; i < o.frames; ++i) {
-          frame(true);
-          if (i > 0) record();  // timed frame i-1
-        }
-        frame(false);  // collects the last timed frame's pass times
-        record();
-        BenchRow row;
-        row.model = spec.name;
-        row.source = spec.source;
-        row.technique = tech;
-        row.target_triangles = want;
-        row.triangles = renderer.stats().scene_triangles;
-        row.parts = renderer.stats().parts;
-        row.maps = maps;
-        row.caster_triangles = renderer.stats().caster_triangles;
-        row.frames = o.frames;
-        row.frame_ms = median(wall);
-        row.fps = row.frame_ms > 0.0 ? 1000.0 / row.frame_ms : 0.0;
-        row.gpu_ms = median(gpu);
-        row.shadow_ms = median(shadow);
-        row.main_ms = median(main);
-        row.frame_ms_min = *std::min_element(wall.begin(), wall.end());
-        row.frame_ms_max = *std::max_element(wall.begin(), wall.end());
-        row.paper_fps = spec.paper_fps;
-        if (row.triangles != built.triangles)
-          spdlog::warn("bench: {} has {} triangles in {} but {} were drawn", spec.name,
-                       built.triangles, built.file.string(), row.triangles);
-        rep.rows.push_back(row);
-      }
-      if (o.images) {
-        renderer.set_camera(scene.camera);
-        Frame f = renderer.render();
-        write_composite(f, o.out_dir / fmt::format("{}-{}.png", spec.name, tech));
+  // Every model and technique gets its renderer first, and then each kind of row draws its
+  // frames in turns, one frame of every renderer a round: this machine's speed drifts by tens
+  // of percent over a run, and ratios between rows (a model against another, a technique
+  // against `hard`) are what the benchmark is read for, so every row sees the same drift.
+  struct Run {
+    const BenchModelSpec* spec = nullptr;
+    std::size_t want = 0, built_triangles = 0;
+    std::string tech;
+    Scene scene;
+    std::unique_ptr<Renderer> renderer;
+  };
+  std::vector<Run> runs;
+  {
+    std::map<std::filesystem::path, Mesh> sources;
+    for (const auto& spec : models) {
+      const auto want = static_cast<std::size_t>(
+          std::max(1.0, std::round(static_cast<double>(spec.triangles) * o.scale_counts)));
+      report(fmt::format("building {} ({} triangles)", spec.name, want));
+      const BuiltModel built = build_model(spec, want, o, sources);
+      sources.clear();  // the stand-ins share few sources; free the big meshes early
+      for (const auto& tech : o.techniques) {
+        report(fmt::format("{} {}", spec.name, tech));
+        Run r;
+        r.spec = &spec;
+        r.want = want;
+        r.built_triangles = built.triangles;
+        r.tech = tech;
+        r.scene = bench_scene(o, built.file, tech);
+        r.renderer = std::make_unique<Renderer>(prepare_scene_with_environment(r.scene));
+        runs.push_back(std::move(r));
       }
     }
   }
+  OffscreenTarget target(o.width, o.height);
+  // rows_by_run[k]: run k's rows, in the order of o.maps.
+  std::vector<std::vector<BenchRow>> rows_by_run(runs.size());
+  for (const auto& maps : o.maps) {
+    const bool reuse = maps == "reused";
+    struct State {
+      int frame_index = 0;
+      std::uint64_t fills = 0;
+      std::vector<double> wall, shadow, main, gpu;
+    };
+    std::vector<State> states(runs.size());
+    for (std::size_t k = 0; k < runs.size(); ++k) states[k].fills = runs[k].renderer->stats().shadow_cache_fills;
+    // Pass times arrive through timer queries one frame late: the stats after draw k are
+    // frame k-1's, so frame i's times are read after the next draw.
+    auto frame = [&](std::size_t k, bool timed) {
+      Run& run = runs[k];
+      State& st = states[k];
+      Renderer& renderer = *run.renderer;
+      if (!reuse) renderer.invalidate_shadows();
+      // The camera moves a little every frame (an AR view), so that a reused frame is a real
+      // camera-only change and not a redraw of the same picture.
+      Camera c = run.scene.camera;
+      const float a = 0.01f * static_cast<float>(st.frame_index++ % 8);
+      c.position.x += a;
+      renderer.set_camera(c);
+      const auto t0 = std::chrono::steady_clock::now();
+      renderer.draw(target.fbo, o.width, o.height);
+      glFinish();
+      const auto t1 = std::chrono::steady_clock::now();
+      const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+      if (timed) st.wall.push_back(ms);
+      // The frame that filled the caches (the first to reuse the maps), untimed: what a
+      // viewer's first still frame costs once.
+      if (renderer.stats().shadow_cache_fills != st.fills) {
+        st.fills = renderer.stats().shadow_cache_fills;
+        spdlog::info("{} {}: caches filled in a {:.0f} ms frame ({} surface samples on {} triangles, {:.0f} MB)",
+                     run.spec->name, run.tech, ms, renderer.stats().surface_cache_samples,
+                     renderer.stats().surface_cache_triangles,
+                     renderer.stats().surface_cache_bytes / double(1 << 20));
+      }
+      ++done;
+      report(fmt::format("{} {} ({})", run.spec->name, run.tech, maps));
+    };
+    auto record = [&](std::size_t k) {
+      const PassTimes& p = runs[k].renderer->stats().gpu;
+      const double shadow_ms = reuse ? 0.0 : p.shadow_ms;  // reused: no shadow pass ran
+      states[k].shadow.push_back(shadow_ms);
+      states[k].main.push_back(p.main_ms);
+      states[k].gpu.push_back(shadow_ms + p.main_ms);
+    };
+    for (int i = 0; i < o.warmup; ++i)
+      for (std::size_t k = 0; k < runs.size(); ++k) frame(k, false);
+    for (int i = 0; i < o.frames; ++i)
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        frame(k, true);
+        if (i > 0) record(k);  // timed frame i-1
+      }
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      frame(k, false);  // collects the last timed frame's pass times
+      record(k);
+    }
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const Run& run = runs[k];
+      const State& st = states[k];
+      const RenderStats& stats = run.renderer->stats();
+      BenchRow row;
+      row.model = run.spec->name;
+      row.source = run.spec->source;
+      row.technique = run.tech;
+      row.target_triangles = run.want;
+      row.triangles = stats.scene_triangles;
+      row.parts = stats.parts;
+      row.maps = maps;
+      row.caster_triangles = stats.caster_triangles;
+      row.frames = o.frames;
+      row.frame_ms = median(st.wall);
+      row.fps = row.frame_ms > 0.0 ? 1000.0 / row.frame_ms : 0.0;
+      row.gpu_ms = median(st.gpu);
+      row.shadow_ms = median(st.shadow);
+      row.main_ms = median(st.main);
+      row.frame_ms_min = *std::min_element(st.wall.begin(), st.wall.end());
+      row.frame_ms_max = *std::max_element(st.wall.begin(), st.wall.end());
+      row.paper_fps = run.spec->paper_fps;
+      if (row.triangles != run.built_triangles)
+        spdlog::warn("bench: {} has {} triangles but {} were drawn", run.spec->name,
+                     run.built_triangles, row.triangles);
+      rows_by_run[k].push_back(row);
+    }
+  }
+  // The table's order: model, technique, then the kinds of row.
+  for (auto& rows : rows_by_run)
+    for (auto& row : rows) rep.rows.push_back(std::move(row));
+  if (o.images)
+    for (Run& run : runs) {
+      run.renderer->set_camera(run.scene.camera);
+      Frame f = run.renderer->render();
+      write_composite(f, o.out_dir / fmt::format("{}-{}.png", run.spec->name, run.tech));
+    }
   report("done");
   return rep;
 }
@@ -320,7 +363,8 @@ std::string bench_markdown(const BenchReport& r) {
   s += fmt::format("- GL renderer: `{}`\n- CPU: {}\n- Date: {}\n", r.gl_renderer, r.cpu, r.date);
   if (!r.command.empty()) s += fmt::format("- Command: `{}`\n", r.command);
   s += fmt::format(
-      "- {}x{}, {} light parts, {}^2 shadow maps, {} warm-up and {} timed frames per row; "
+      "- {}x{}, {} light parts, {}^2 shadow maps, {} warm-up and {} timed frames per row, "
+      "drawn in turns (one frame of every row of a kind a round); "
       "maps `rendered`: re-rendered every frame (the paper's frame), `reused`: kept while the "
       "camera moves; triangle counts x {}\n\n",
       o.width, o.height, o.parts, o.shadow_map_size, o.warmup, o.frames, o.scale_counts);
