@@ -626,6 +626,9 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
     }
     EXPECT_GT(compared, n / 2);
     EXPECT_LE(worst, 3);
+    // ...and it does come from the vertices: a shader that read no vertex cache would match
+    // the per-pixel sum exactly.
+    EXPECT_GT(worst, 0);
   }
 }
 
