@@ -568,11 +568,11 @@ TEST(ReceiverCache, ADearTechniquesTextureFollowsTheCamera) {
   }
 }
 
-// For techniques of at most a few lookups a point (hard; sampled with four parts) the vertices
+// For techniques of a few lookups a point (sampled with four parts, sampled:2) the vertices
 // alone are kept: a triangle lit or in umbra at all three skips the technique.
 TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
   test::gl_context();
-  for (const auto& [technique, parts] : {std::pair{"hard", 16}, std::pair{"sampled", 4}}) {
+  for (const auto& [technique, parts] : {std::pair{"sampled", 2}, std::pair{"sampled", 4}}) {
     SCOPED_TRACE(technique);
     Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, parts, technique, 2.0f);
     s.render.shadow_map_size = 512;
@@ -615,7 +615,7 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
     // The colour: for a technique of one lookup a part (FSS_VERTEX_DIRECT) the unshadowed
     // direct light is interpolated from the vertices (vertex_cache.vert) instead of summed
     // per pixel. Where the shadow is the same, the colour is within 3 of 255 per channel
-    // (8-bit sRGB) of the per-pixel sum (measured: 1 for hard, 3 for sampled's four parts):
+    // (8-bit sRGB) of the per-pixel sum (measured: 3 for sampled's two parts, 1 for four):
     // the sum is smooth at this sphere's triangle size.
     int compared = 0, worst = 0;
     for (std::size_t i = 0; i < direct.shadow.size(); ++i) {
@@ -624,12 +624,30 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
       for (int c = 0; c < 3; ++c)
         worst = std::max(worst, std::abs(int(cached.composite[3 * i + c]) - int(direct.composite[3 * i + c])));
     }
+    std::printf("%s:%d: colour within %d of the per-pixel sum\n", technique, parts, worst);
     EXPECT_GT(compared, n / 2);
     EXPECT_LE(worst, 3);
     // ...and it does come from the vertices: a shader that read no vertex cache would match
     // the per-pixel sum exactly.
     EXPECT_GT(worst, 0);
   }
+}
+
+// `hard` keeps no vertex cache (Renderer's vertex_cache_pays): its one lookup costs less than
+// the cache's loads. Its reused frame is its direct frame, to the bit.
+TEST(ShadowCache, HardKeepsNoVertexCache) {
+  test::gl_context();
+  Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, "hard", 2.0f);
+  s.render.shadow_map_size = 512;
+  test::view_sphere_from_the_side(s);
+  s.receiver.enabled = false;  // the objects' pixels alone
+  Renderer r(s);
+  const Frame direct = r.render();
+  const Frame reused = r.render();
+  EXPECT_EQ(r.stats().shadow_passes, 1u);  // the map was reused
+  EXPECT_EQ(r.stats().shadow_cache_fills, 0u);
+  EXPECT_EQ(reused.shadow, direct.shadow);
+  EXPECT_EQ(reused.composite, direct.composite);
 }
 
 // The objects' shadow kept on their surfaces (shading/surface_cache.h): while the maps are

@@ -668,6 +668,13 @@ struct Renderer::Impl {
     vertex_cache_valid = true;
   }
 
+  // The objects' vertex cache, for a technique of more than one lookup a point. For one
+  // (`hard`) the object pass's own lookup costs less than the cache's loads in the vertex
+  // shader, which llvmpipe runs on one thread: paired runs at 1280x720, `hard` with its map
+  // reused, Boboboy 95-101 -> 80-86 ms, Dog 84 -> 78, Elephant unchanged (22.7-25.0 against
+  // 23.4-23.6).
+  bool vertex_cache_pays() const { return technique->lookups_per_point(maps->count()) > 1; }
+
   // A technique dearer per point than reading a cache (ShadowHistory::kLookupCost): while the
   // maps are reused it gets the objects' lattices and a receiver texture sized by the camera.
   bool dear_technique() const {
@@ -900,8 +907,8 @@ struct Renderer::Impl {
         !fresh_maps && cache_fitted &&
         (!receiver_cache.valid() ||
          (dear_technique() && SurfaceCache::moved_too_far(eye, receiver_view, receiver_nearest)));
-    const bool fill_vertices =
-        !fresh_maps && scene.render.shadow_cache && !vertex_cache_valid && !objects.empty();
+    const bool fill_vertices = !fresh_maps && scene.render.shadow_cache && !vertex_cache_valid &&
+                               !objects.empty() && vertex_cache_pays();
     // The objects' surfaces too, for a technique dearer per point than reading them; laid out
     // again when the camera comes much closer than it was (surface_cache.h).
     const bool surface_cached =
