@@ -568,16 +568,23 @@ TEST(ReceiverCache, ADearTechniquesTextureFollowsTheCamera) {
   }
 }
 
+// The test sphere seen from the side with 512² maps, without its receiver: the objects'
+// pixels alone.
+Scene sphere_seen_alone(int size, int parts, const char* technique) {
+  Scene s = test::sphere_over_plane(size, 0.5f, 0.25f, 0.8f, parts, technique, 2.0f);
+  s.render.shadow_map_size = 512;
+  test::view_sphere_from_the_side(s);
+  s.receiver.enabled = false;
+  return s;
+}
+
 // For techniques of a few lookups a point (sampled with four parts, sampled:2) the vertices
 // alone are kept: a triangle lit or in umbra at all three skips the technique.
 TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
   test::gl_context();
   for (const auto& [technique, parts] : {std::pair{"sampled", 2}, std::pair{"sampled", 4}}) {
     SCOPED_TRACE(technique);
-    Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, parts, technique, 2.0f);
-    s.render.shadow_map_size = 512;
-    test::view_sphere_from_the_side(s);
-    s.receiver.enabled = false;  // the objects' pixels alone
+    Scene s = sphere_seen_alone(128, parts, technique);
     Renderer r(s);
     const Frame direct = r.render();
     const Frame cached = r.render();
@@ -637,10 +644,7 @@ TEST(ShadowCache, AnObjectsTrianglesLitOrInUmbraAtEveryVertexSkipTheTechnique) {
 // the cache's loads. Its reused frame is its direct frame, to the bit.
 TEST(ShadowCache, HardKeepsNoVertexCache) {
   test::gl_context();
-  Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, "hard", 2.0f);
-  s.render.shadow_map_size = 512;
-  test::view_sphere_from_the_side(s);
-  s.receiver.enabled = false;  // the objects' pixels alone
+  Scene s = sphere_seen_alone(128, 16, "hard");
   Renderer r(s);
   const Frame direct = r.render();
   const Frame reused = r.render();
@@ -662,10 +666,7 @@ TEST(ShadowCache, AMovingCameraReadsTheObjectsShadowFromTheirSurfaces) {
   const int size = 192;
   for (const char* technique : {"sampled", "fuzzy"}) {
     SCOPED_TRACE(technique);
-    Scene s = test::sphere_over_plane(size, 0.5f, 0.25f, 0.8f, 16, technique, 2.0f);
-    s.render.shadow_map_size = 512;
-    test::view_sphere_from_the_side(s);
-    s.receiver.enabled = false;  // the objects' pixels alone
+    Scene s = sphere_seen_alone(size, 16, technique);
     Scene off = s;
     off.render.shadow_cache = false;
     Renderer r(s), direct(off), jittered(off);
@@ -762,10 +763,7 @@ TEST(ShadowCache, AMovingCameraReadsTheObjectsShadowFromTheirSurfaces) {
 // within what the lattice's spacing allows.
 TEST(ShadowCache, AMirroredObjectsLatticeMatchesTheDirectFrame) {
   test::gl_context();
-  Scene s = test::sphere_over_plane(128, 0.5f, 0.25f, 0.8f, 16, "fuzzy", 2.0f);
-  s.render.shadow_map_size = 512;
-  test::view_sphere_from_the_side(s);
-  s.receiver.enabled = false;
+  Scene s = sphere_seen_alone(128, 16, "fuzzy");
   Scene off = s;
   off.render.shadow_cache = false;
   // Mirrored in x about the sphere's centre, moved 5 cm along it and turned a little.
