@@ -145,11 +145,23 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
     moving.draw(t.fbo, size, size, true);
   }
   // draw() reads the objects' lattices without their visibility and distance (a shader of its
-  // own, renderer.cpp): its colour is render()'s, from the same lattices.
+  // own, renderer.cpp): its colour is render()'s, from the same lattices (a renderer of its
+  // own, moved the same way: the fill is the same).
   EXPECT_GT(moving.stats().surface_cache_samples, 0u);
   EXPECT_EQ(moving.stats().shadow_cache_fills, 1u);
-  EXPECT_LE(worst_difference(moving.render()), 1);
-  EXPECT_EQ(moving.stats().shadow_cache_fills, 1u);
+  {
+    Renderer rendered(s);
+    Frame last;
+    for (int k = 0; k < 3; ++k) {
+      Camera c = s.camera;
+      c.position.x += 0.01f * k;
+      rendered.set_camera(c);
+      last = rendered.render();
+    }
+    EXPECT_EQ(rendered.stats().shadow_cache_fills, 1u);
+    EXPECT_EQ(rendered.stats().surface_cache_samples, moving.stats().surface_cache_samples);
+    EXPECT_LE(worst_difference(last), 1);
+  }
   GLint image = 0, access = 0, format = 0, counter = 0;
   glGetIntegeri_v(GL_IMAGE_BINDING_NAME, 2, &image);
   glGetIntegeri_v(GL_IMAGE_BINDING_ACCESS, 2, &access);
