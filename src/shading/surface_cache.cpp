@@ -142,7 +142,6 @@ void SurfaceCache::layout(const std::vector<Object>& objects, const View& view) 
         samples_ += std::uint64_t{g.count} * lattice_samples(R);
         po.groups.push_back(g);
       }
-    po.slots = base;
     slots_ += base;
     // The triangles in the order the object pass draws them: those its vertices answer on
     // every side first, then those with a lattice, each part in draw order. The two parts are

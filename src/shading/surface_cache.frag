@@ -45,7 +45,8 @@ void main() {
   uint v0 = fss_mesh_indices[3u * tri], v1 = fss_mesh_indices[3u * tri + 1u],
        v2 = fss_mesh_indices[3u * tri + 2u];
   vec3 b = vec3(float(R - i - j), float(i), float(j)) / float(R);
-  vec3 p = b.x * fss_mesh_position(v0) + b.y * fss_mesh_position(v1) + b.z * fss_mesh_position(v2);
+  vec3 p0 = fss_mesh_position(v0), p1 = fss_mesh_position(v1), p2 = fss_mesh_position(v2);
+  vec3 p = b.x * p0 + b.y * p1 + b.z * p2;
   vec3 n = b.x * fss_mesh_normal(v0) + b.y * fss_mesh_normal(v1) + b.z * fss_mesh_normal(v2);
   vec3 P = (u_model * vec4(p, 1.0)).xyz;
   uint header = u_sample_base + uint(t) * (kHeaderSlots + uint(S));
@@ -53,9 +54,9 @@ void main() {
     // The header: rows r1, r2 with (b1, b2) = (dot(r1.xyz, X) + r1.w, dot(r2.xyz, X) + r2.w)
     // the barycentric coordinates of a world point X on the triangle, X = P0 + b1 e0 + b2 e1
     // (the dual basis of the edges, from their Gram matrix).
-    vec3 P0 = (u_model * vec4(fss_mesh_position(v0), 1.0)).xyz;
-    vec3 e0 = (u_model * vec4(fss_mesh_position(v1), 1.0)).xyz - P0;
-    vec3 e1 = (u_model * vec4(fss_mesh_position(v2), 1.0)).xyz - P0;
+    vec3 P0 = (u_model * vec4(p0, 1.0)).xyz;
+    vec3 e0 = (u_model * vec4(p1, 1.0)).xyz - P0;
+    vec3 e1 = (u_model * vec4(p2, 1.0)).xyz - P0;
     float d00 = dot(e0, e0), d01 = dot(e0, e1), d11 = dot(e1, e1);
     float den = max(d00 * d11 - d01 * d01, 1e-30);
     vec3 r1 = (d11 * e0 - d01 * e1) / den, r2 = (d00 * e1 - d01 * e0) / den;

@@ -114,7 +114,6 @@ class SurfaceCache {
     std::uint32_t plain_triangles = 0, lattice_triangles = 0;
     std::vector<Group> groups;
     GLuint vertices = 0, index_buffer = 0;
-    std::uint64_t slots = 0;
   };
   void fill_begin(GLuint program, GLuint empty_vao);
   void fill_object(GLuint program, std::size_t i);
