@@ -52,6 +52,10 @@ struct PassTimes {
 struct RenderStats {
   PassTimes gpu;                      // GL_TIME_ELAPSED timer queries, milliseconds
   std::size_t triangles_drawn = 0;    // in all passes (shadow pass counts each layer)
+  // The objects' triangles that the last frame's camera pass handed the GL, after the clusters
+  // outside the view or turned away were left out (render.cluster_culling); the depth
+  // pre-pass, where there is one, draws the same.
+  std::size_t camera_triangles = 0;
   std::size_t scene_triangles = 0;
   // The casters' triangles as the shadow pass draws them into each part's map (after the
   // shadow level of detail, render.shadow_lod) and as the models have them.

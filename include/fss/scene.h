@@ -56,6 +56,10 @@ struct RenderOptions {
   // elsewhere (narrow penumbrae, contacts, edges; docs/rendering.md, "The receiver at half
   // resolution"). false: every receiver pixel runs the technique.
   bool coarse_receiver = true;
+  // The camera pass hands the GL only the objects' clusters of triangles (at most 124 each)
+  // that meet the view frustum and, on a closed mesh, are not all turned away from the eye
+  // (docs/rendering.md, "Clusters"). The picture is the same; false draws every triangle.
+  bool cluster_culling = true;
   // "bilinear": 2x2 hardware comparison filtering, m becomes fractional at texel edges;
   // "nearest": one comparison per part, m is an integer count.
   std::string shadow_filter = "bilinear";

@@ -85,17 +85,22 @@ namespace {
 // locations 0, 1, ... in order), and the mesh's triangles reordered for the post-transform
 // vertex cache (meshoptimizer's Forsyth-style optimiser): each vertex is shaded about once
 // instead of up to six times. Same triangles, same winding; only the draw order changes.
+// `given`, when not null, is that order already (the camera's clusters).
 GpuMesh upload(const float* vertices, int floats, std::initializer_list<GLint> sizes,
-               const Mesh& mesh) {
+               const Mesh& mesh, const std::vector<std::uint32_t>* given = nullptr) {
   GpuMesh g;
   GLuint ids[2];
   glCreateBuffers(2, ids);
   g.vertices = Buffer(ids[0]);
   g.indices = Buffer(ids[1]);
   glNamedBufferStorage(ids[0], mesh.positions.size() * floats * sizeof(float), vertices, 0);
-  std::vector<std::uint32_t> order(mesh.indices.size());
-  meshopt_optimizeVertexCache(order.data(), mesh.indices.data(), mesh.indices.size(),
-                              mesh.positions.size());
+  std::vector<std::uint32_t> optimised;
+  if (!given) {
+    optimised.resize(mesh.indices.size());
+    meshopt_optimizeVertexCache(optimised.data(), mesh.indices.data(), mesh.indices.size(),
+                                mesh.positions.size());
+  }
+  const std::vector<std::uint32_t>& order = given ? *given : optimised;
   glNamedBufferStorage(ids[1], order.size() * sizeof(std::uint32_t), order.data(), 0);
   GLuint vao;
   glCreateVertexArrays(1, &vao);
@@ -117,7 +122,7 @@ GpuMesh upload(const float* vertices, int floats, std::initializer_list<GLint> s
 
 }  // namespace
 
-GpuMesh upload_mesh(const Mesh& mesh) {
+GpuMesh upload_mesh(const Mesh& mesh, const std::vector<std::uint32_t>* order) {
   constexpr int kFloats = 8;
   const bool uvs = mesh.uvs.size() == mesh.positions.size();
   std::vector<float> interleaved;
@@ -128,7 +133,7 @@ GpuMesh upload_mesh(const Mesh& mesh) {
     const glm::vec2 t = uvs ? mesh.uvs[i] : glm::vec2(0.0f);
     interleaved.insert(interleaved.end(), {p.x, p.y, p.z, n.x, n.y, n.z, t.x, t.y});
   }
-  return upload(interleaved.data(), kFloats, {3, 3, 2}, mesh);
+  return upload(interleaved.data(), kFloats, {3, 3, 2}, mesh, order);
 }
 
 GpuMesh upload_positions(const Mesh& mesh) {

@@ -2,6 +2,7 @@
 // Small RAII helpers over GL 4.5 direct state access. Internal to the library.
 #include <epoxy/gl.h>
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -79,7 +80,9 @@ struct GpuMesh {
   GLsizei index_count = 0;
   GLsizei vertex_count = 0;
 };
-GpuMesh upload_mesh(const Mesh& mesh);
+// `order`, when given, is the index buffer to upload instead: a permutation of the mesh's
+// triangles (shading/clusters.h), not checked.
+GpuMesh upload_mesh(const Mesh& mesh, const std::vector<std::uint32_t>* order = nullptr);
 // Positions only (attribute 0, 12 bytes a vertex) and the index buffer: what the shadow pass
 // reads, a third of upload_mesh's vertex traffic.
 GpuMesh upload_positions(const Mesh& mesh);

@@ -398,7 +398,8 @@ class SceneReader {
     static constexpr std::string_view kCommon[] = {
         "width", "height", "technique", "ambient", "shadow_map_size", "bias_slope",
         "bias_constant", "normal_offset", "shadow_filter", "parts", "samples",
-        "reference_samples", "msaa", "shadow_lod", "shadow_cache", "coarse_receiver"};
+        "reference_samples", "msaa", "shadow_lod", "shadow_cache", "coarse_receiver",
+        "cluster_culling"};
     RenderOptions o;
     o.technique_options = Parameters("render", base_dir_);
     std::vector<std::string_view> keys(std::begin(kCommon), std::end(kCommon));
@@ -441,6 +442,7 @@ class SceneReader {
     r.number("shadow_lod", o.shadow_lod, kLodTexels);
     r.boolean("shadow_cache", o.shadow_cache);
     r.boolean("coarse_receiver", o.coarse_receiver);
+    r.boolean("cluster_culling", o.cluster_culling);
     r.string("shadow_filter", o.shadow_filter);
     if (r.has("shadow_filter") && o.shadow_filter != "bilinear" && o.shadow_filter != "nearest")
       r.fail("shadow_filter",

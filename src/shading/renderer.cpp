@@ -20,6 +20,7 @@
 #include "fss/image.h"
 #include "fss/lights.h"
 #include "gl/gl_util.h"
+#include "shading/clusters.h"
 #include "shading/receiver_cache.h"
 #include "shading/shadow_history.h"
 #include "shading/surface_cache.h"
@@ -223,6 +224,10 @@ struct Renderer::Impl {
   // Per object, the face the camera never sees (GL_BACK for a closed mesh facing out,
   // GL_FRONT for one facing in), or 0 for an open mesh whose inside may show.
   std::vector<GLenum> cull;
+  // Per object its camera clusters (clusters.h; the index buffer is in their order) and the
+  // ranges of them that this frame's camera pass draws (pre-pass and object pass alike).
+  std::vector<std::vector<shading::Cluster>> clusters;
+  std::vector<shading::ClusterDraw> cluster_draws;
   std::vector<glm::vec3> albedo;
   // Per object its base colour texture, or `white` (1x1, samples as exactly 1.0) when it has
   // none, so that the untextured path computes factor * 1.
@@ -724,6 +729,33 @@ struct Renderer::Impl {
     stats.surface_cache_triangles = surface_cache.lattice_triangles();
   }
 
+  // The clusters of each object that can show to the camera at `vp` (clusters.h): back faces
+  // are culled by cluster only where the GL culls the object's back faces (a closed mesh facing
+  // out; a mirroring motion flips the GL's face and the winding together, so the object-space
+  // test stands). render.cluster_culling = false draws every cluster.
+  void select_camera_clusters(const glm::mat4& vp) {
+    cluster_draws.resize(objects.size());
+    stats.camera_triangles = 0;
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      shading::ClusterDraw& d = cluster_draws[i];
+      if (scene.render.cluster_culling) {
+        shading::select_clusters(clusters[i], vp * motion[i], cull[i] == GL_BACK, d);
+      } else {
+        d.counts.assign(1, objects[i].index_count);
+        d.offsets.assign(1, nullptr);
+        d.triangles = static_cast<std::size_t>(objects[i].index_count) / 3;
+      }
+      stats.camera_triangles += d.triangles;
+    }
+  }
+
+  void draw_camera_clusters(std::size_t i) const {
+    const shading::ClusterDraw& d = cluster_draws[i];
+    if (d.counts.empty()) return;
+    glMultiDrawElements(GL_TRIANGLES, d.counts.data(), GL_UNSIGNED_INT, d.offsets.data(),
+                        static_cast<GLsizei>(d.counts.size()));
+  }
+
   // A motion that mirrors (negative determinant) turns the mesh's winding around.
   GLenum cull_face(std::size_t i) const {
     if (cull[i] == 0 || glm::determinant(glm::mat3(motion[i])) >= 0.0f) return cull[i];
@@ -998,6 +1030,7 @@ struct Renderer::Impl {
     // triangles): maps re-rendered, hard 244 -> 126 ms, sampled 345 -> 305; maps reused, hard
     // 257 -> 94, sampled 314 -> 129, fuzzy 310 -> 152 (docs/benchmarks.md). The Elephant (39K)
     // keeps it: leaving it out there cost sampled 3-12%.
+    select_camera_clusters(vp);
     const bool all_cached = surface_cached && receiver_cache.valid();
     const bool prepass = use_history ||
                          stats.scene_triangles * 2 <= static_cast<std::size_t>(w) * h ||
@@ -1012,7 +1045,7 @@ struct Renderer::Impl {
       set_model(depth_program.get(), i);
       set_cull(cull_face(i));
       glBindVertexArray(objects[i].vao.get());
-      glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
+      draw_camera_clusters(i);
     }
     glDisable(GL_CULL_FACE);
     // Offscreen, alpha carries the photo's transmittance (Frame::transmittance); a caller's
@@ -1096,7 +1129,7 @@ struct Renderer::Impl {
       glBindVertexArray(vao);
       if (!surface_cached) {
         object_uniforms(op, i);
-        glDrawElements(GL_TRIANGLES, objects[i].index_count, GL_UNSIGNED_INT, nullptr);
+        draw_camera_clusters(i);
         continue;
       }
       const SurfaceCache::Draw d = surface_cache.bind(i);
@@ -1151,7 +1184,9 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
   s.white = gl::upload_srgb_texture(Image{1, 1, 3, {255, 255, 255}});
   std::map<const Image*, GLuint> uploaded;  // a file's texture is shared by its parts and copies
   for (auto& item : geo.items) {
-    s.objects.push_back(gl::upload_mesh(item.mesh));
+    shading::ClusteredMesh clustered = shading::build_clusters(item.mesh);
+    s.objects.push_back(gl::upload_mesh(item.mesh, &clustered.indices));
+    s.clusters.push_back(std::move(clustered.clusters));
     ++s.stats.mesh_uploads;
     const Closure closure = mesh_closure(item.mesh);
     s.cull.push_back(closure == Closure::Outward ? GL_BACK : closure == Closure::Inward ? GL_FRONT : 0);
