@@ -111,6 +111,9 @@ TEST(CasterLod, ReducesABigClosedMeshWithinItsBoundAndKeepsItClosed) {
 
 TEST(MeshClosure, ClosedMeshesAreCulledOpenOnesAreNot) {
   EXPECT_EQ(mesh_closure(make_box(glm::vec3(1.0f, 2.0f, 0.5f))), Closure::Outward);
+  // The built-in sphere's seam column is column 0 to the bit: it welds shut (it did not
+  // while sin and cos of a float 2 pi put the seam a few 1e-8 away).
+  for (int segments : {8, 64, 129}) EXPECT_EQ(mesh_closure(make_sphere(0.7f, segments)), Closure::Outward);
   Mesh inward = cube_sphere(2);
   EXPECT_EQ(mesh_closure(inward), Closure::Outward);
   for (std::size_t t = 0; t < inward.indices.size(); t += 3)

@@ -335,7 +335,10 @@ Mesh make_sphere(float radius, int segments) {
   for (int i = 0; i <= rings; ++i) {
     const float theta = glm::pi<float>() * static_cast<float>(i) / static_cast<float>(rings);
     for (int j = 0; j <= segments; ++j) {
-      const float phi = glm::two_pi<float>() * static_cast<float>(j) / static_cast<float>(segments);
+      // The seam column is column 0 again to the bit (sin and cos of a float 2 pi are not 0 and
+      // 1), so that welding by position closes the sphere and the renderer culls its back.
+      const float phi = j == segments ? 0.0f
+                                      : glm::two_pi<float>() * static_cast<float>(j) / static_cast<float>(segments);
       glm::vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
       if (i == 0 || i == rings) n = glm::vec3(0.0f, i == 0 ? 1.0f : -1.0f, 0.0f);
       mesh.positions.push_back(radius * n);
