@@ -112,4 +112,26 @@ TEST(Clusters, FrustumAndMirroredMotionChangeNoPixel) {
   EXPECT_LT(m_on.stats().camera_triangles, 0.8 * m_on.stats().scene_triangles);
 }
 
+// While the maps are reused the surface cache draws an object's triangles in two draws; the
+// first (the triangles its vertices answer) keeps the clusters. A camera-only move later, the
+// frame is the same with or without them.
+TEST(Clusters, ReusedMapsChangeNoPixel) {
+  test::gl_context();
+  for (const char* technique : {"sampled", "fuzzy"}) {
+    Renderer on(cluster_scene(technique, true)), off(cluster_scene(technique, false));
+    on.render();
+    off.render();
+    Camera moved = cluster_scene(technique, true).camera;
+    moved.position += glm::vec3(0.02f, 0.01f, -0.02f);
+    on.set_camera(moved);
+    off.set_camera(moved);
+    const Frame a = on.render(), b = off.render();
+    EXPECT_EQ(on.stats().shadow_passes, 1u) << technique;
+    EXPECT_GT(on.stats().surface_cache_samples, 0u) << technique;
+    expect_same_frame(a, b, technique);
+    EXPECT_EQ(off.stats().camera_triangles, off.stats().scene_triangles) << technique;
+    EXPECT_LT(on.stats().camera_triangles, 0.8 * on.stats().scene_triangles) << technique;
+  }
+}
+
 }  // namespace fss

@@ -52,9 +52,9 @@ struct PassTimes {
 struct RenderStats {
   PassTimes gpu;                      // GL_TIME_ELAPSED timer queries, milliseconds
   std::size_t triangles_drawn = 0;    // in all passes (shadow pass counts each layer)
-  // The objects' triangles that the last frame's camera pass handed the GL, after the clusters
-  // outside the view or turned away were left out (render.cluster_culling); the depth
-  // pre-pass, where there is one, draws the same.
+  // The objects' triangles that the last frame's object pass handed the GL, after the clusters
+  // outside the view or turned away were left out (render.cluster_culling). While the surface
+  // cache answers, the triangles with a lattice are all drawn (one draw, shading/surface_cache.h).
   std::size_t camera_triangles = 0;
   std::size_t scene_triangles = 0;
   // The casters' triangles as the shadow pass draws them into each part's map (after the

@@ -228,6 +228,7 @@ struct Renderer::Impl {
   // ranges of them that this frame's camera pass draws (pre-pass and object pass alike).
   std::vector<std::vector<shading::Cluster>> clusters;
   std::vector<shading::ClusterDraw> cluster_draws;
+  shading::ClusterDraw plain_draw;  // the surface cache's plain triangles, this object
   std::vector<glm::vec3> albedo;
   // Per object its base colour texture, or `white` (1x1, samples as exactly 1.0) when it has
   // none, so that the untextured path computes factor * 1.
@@ -719,7 +720,7 @@ struct Renderer::Impl {
     std::vector<SurfaceCache::Object> list(objects.size());
     for (std::size_t i = 0; i < objects.size(); ++i)
       list[i] = {&geometry.items[i].mesh, &objects[i], motion[i], cull[i] == 0,
-                 vertex_shadow[i].get()};
+                 vertex_shadow[i].get(), &clusters[i]};
     surface_cache.layout(list, eye);
     bind_shadowing(surface_cache_program.get(), glm::mat4(1.0f));
     surface_cache.fill(surface_cache_program.get(), empty_vao.get(),
@@ -745,7 +746,6 @@ struct Renderer::Impl {
         d.offsets.assign(1, nullptr);
         d.triangles = static_cast<std::size_t>(objects[i].index_count) / 3;
       }
-      stats.camera_triangles += d.triangles;
     }
   }
 
@@ -1130,14 +1130,25 @@ struct Renderer::Impl {
       if (!surface_cached) {
         object_uniforms(op, i);
         draw_camera_clusters(i);
+        stats.camera_triangles += cluster_draws[i].triangles;
         continue;
       }
       const SurfaceCache::Draw d = surface_cache.bind(i);
       glVertexArrayElementBuffer(vao, d.indices);
       if (d.plain > 0) {
         object_uniforms(op, i);
-        glDrawElements(GL_TRIANGLES, d.plain, GL_UNSIGNED_INT, nullptr);
+        if (scene.render.cluster_culling && d.plain_clusters && !d.plain_clusters->empty()) {
+          shading::select_clusters(*d.plain_clusters, vp * motion[i], cull[i] == GL_BACK, plain_draw);
+          if (!plain_draw.counts.empty())
+            glMultiDrawElements(GL_TRIANGLES, plain_draw.counts.data(), GL_UNSIGNED_INT,
+                                plain_draw.offsets.data(), static_cast<GLsizei>(plain_draw.counts.size()));
+          stats.camera_triangles += plain_draw.triangles;
+        } else {
+          glDrawElements(GL_TRIANGLES, d.plain, GL_UNSIGNED_INT, nullptr);
+          stats.camera_triangles += static_cast<std::size_t>(d.plain) / 3;
+        }
       }
+      stats.camera_triangles += static_cast<std::size_t>(d.lattice) / 3;
       if (d.lattice > 0) {
         object_uniforms(lattice_op, i);
         glDrawElements(GL_TRIANGLES, d.lattice, GL_UNSIGNED_INT,

@@ -158,6 +158,20 @@ void SurfaceCache::layout(const std::vector<Object>& objects, const View& view) 
         order.insert(order.end(), po.indices.begin() + 3 * t, po.indices.begin() + 3 * t + 3);
         if (has) lattice_meta.insert(lattice_meta.end(), {meta[2 * t], meta[2 * t + 1]});
       }
+    // Each cluster's plain triangles lie together in the plain part, in the clusters' order.
+    po.plain_clusters.clear();
+    if (objects[o].clusters) {
+      std::uint32_t next = 0;
+      for (const shading::Cluster& c : *objects[o].clusters) {
+        shading::Cluster p = c;
+        p.first = 3 * next;
+        p.count = 0;
+        for (std::uint32_t t = c.first / 3; t < (c.first + c.count) / 3; ++t)
+          if (meta[2 * t] == 0u && meta[2 * t + 1] == 0u) p.count += 3;
+        next += p.count / 3;
+        if (p.count > 0) po.plain_clusters.push_back(p);
+      }
+    }
     po.lattice_triangles = static_cast<std::uint32_t>(lattice_meta.size() / 2);
     po.plain_triangles = static_cast<std::uint32_t>(n) - po.lattice_triangles;
     lattices_ += po.lattice_triangles;
@@ -244,7 +258,7 @@ SurfaceCache::Draw SurfaceCache::bind(std::size_t object) const {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kMetaBinding, po.meta.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, kSamplesBinding, po.samples.get());
   return {po.draw_indices.get(), static_cast<GLsizei>(3 * po.plain_triangles),
-          static_cast<GLsizei>(3 * po.lattice_triangles)};
+          static_cast<GLsizei>(3 * po.lattice_triangles), &po.plain_clusters};
 }
 
 }  // namespace fss

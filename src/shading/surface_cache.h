@@ -21,6 +21,7 @@
 
 #include "fss/mesh.h"
 #include "gl/gl_util.h"
+#include "shading/clusters.h"
 
 namespace fss {
 
@@ -59,6 +60,9 @@ class SurfaceCache {
     glm::mat4 motion{1.0f};
     bool two_sided = false;  // drawn without culling: its back faces are seen too
     GLuint vertex_shadow = 0;  // the filled vertex cache (vertex_cache.vert: two vec4 a vertex)
+    // The camera's clusters of the index buffer (clusters.h), or null: the plain draw keeps
+    // them, so that a frame culls it as it does the whole mesh.
+    const std::vector<shading::Cluster>* clusters = nullptr;
   };
 
   // Lays the lattices out for `view` (reading each object's index buffer back once, and its
@@ -85,10 +89,13 @@ class SurfaceCache {
   // How the object pass draws an object while its cache answers: its triangles from
   // `indices`, first `plain` indices that its vertices answer (object.frag without
   // FSS_OBJECT_LATTICE), then `lattice` indices of triangles with a lattice on some side (with
-  // it; gl_PrimitiveID counts them from 0).
+  // it; gl_PrimitiveID counts them from 0). `plain_clusters`: the object's clusters with the
+  // plain triangles of each, as ranges of `indices` (those with none left out; empty without
+  // clusters). The lattice draw stays one draw: gl_PrimitiveID would restart in each range.
   struct Draw {
     GLuint indices = 0;
     GLsizei plain = 0, lattice = 0;
+    const std::vector<shading::Cluster>* plain_clusters = nullptr;
   };
   // Binds object i's buffers for the object pass (object.frag's FSS_OBJECT_LATTICE).
   Draw bind(std::size_t object) const;
@@ -112,6 +119,7 @@ class SurfaceCache {
     // meta: two entries (front, back) a triangle of the lattice draw, in its order.
     gl::Buffer meta, jobs, samples, draw_indices;
     std::uint32_t plain_triangles = 0, lattice_triangles = 0;
+    std::vector<shading::Cluster> plain_clusters;
     std::vector<Group> groups;
     GLuint vertices = 0, index_buffer = 0;
   };
