@@ -30,11 +30,6 @@ std::vector<std::array<std::uint32_t, 3>> triangles(const std::vector<std::uint3
   return t;
 }
 
-std::filesystem::path data_dir() {
-  if (const char* d = std::getenv("FSS_DATA_DIR"); d && *d) return d;
-  return std::filesystem::path(FSS_SOURCE_DIR) / "data";
-}
-
 // CGAL's refined elephant (closed, 39K triangles: the GL culls its back faces) standing on the plane
 // under the sphere scene's light, seen from the side in perspective.
 Scene cluster_scene(const std::string& technique, bool culling) {
@@ -42,7 +37,7 @@ Scene cluster_scene(const std::string& technique, bool culling) {
   test::view_sphere_from_the_side(s);
   s.camera.target = {0.0f, 0.25f, 0.0f};
   s.objects[0].shape = Object::Shape::Mesh;
-  s.objects[0].mesh = data_dir() / "meshes" / "refined_elephant.off";
+  s.objects[0].mesh = test::data_dir() / "meshes" / "refined_elephant.off";
   s.objects[0].fit_height = 0.5f;
   s.objects[0].position = {0.0f, 0.0f, 0.0f};
   s.render.cluster_culling = culling;

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -58,6 +59,12 @@ inline glm::dvec3 json_vec3(const std::filesystem::path& file, const std::string
 }
 
 // The process's headless context, made on first use and kept current.
+// The fetched data (scripts/setup.sh): FSS_DATA_DIR, else the checkout's data/.
+inline std::filesystem::path data_dir() {
+  if (const char* d = std::getenv("FSS_DATA_DIR"); d && *d) return d;
+  return std::filesystem::path(FSS_SOURCE_DIR) / "data";
+}
+
 inline HeadlessContext& gl_context() {
   static HeadlessContext ctx;
   return ctx;

@@ -56,6 +56,9 @@ struct RenderStats {
   // outside the view or turned away were left out (render.cluster_culling). While the surface
   // cache answers, the triangles with a lattice are all drawn (one draw, shading/surface_cache.h).
   std::size_t camera_triangles = 0;
+  // The last frame shaded its objects deferred (render.deferred_objects): maps fresh, a
+  // single-sample target.
+  bool deferred_objects = false;
   std::size_t scene_triangles = 0;
   // The casters' triangles as the shadow pass draws them into each part's map (after the
   // shadow level of detail, render.shadow_lod) and as the models have them.

@@ -60,6 +60,12 @@ struct RenderOptions {
   // that meet the view frustum and, on a closed mesh, are not all turned away from the eye
   // (docs/rendering.md, "Clusters"). The picture is the same; false draws every triangle.
   bool cluster_culling = true;
+  // While the maps are fresh, the objects are shaded deferred: their triangles write only
+  // their surface (position, normal, albedo) once, and a pass over the picture runs the
+  // technique once per object pixel, where drawing the triangles runs it over a block of
+  // pixels for each one that covers any (docs/rendering.md, "The deferred object pass").
+  // The picture is the same; false shades the triangles themselves.
+  bool deferred_objects = true;
   // "bilinear": 2x2 hardware comparison filtering, m becomes fractional at texel edges;
   // "nearest": one comparison per part, m is an integer count.
   std::string shadow_filter = "bilinear";

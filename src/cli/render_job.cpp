@@ -97,7 +97,7 @@ void run_render_job(const RenderJob& job) {
         "shadow maps      {} x {}^2 DEPTH32F = {:.1f} MiB, casters cover {:.0f}% of each\n"
         "triangles        {} in the scene, {} drawn (shadow pass draws casters once per part)\n"
         "shadow casters   {} triangles per part of {} ({})\n"
-        "camera pass      {} object triangles handed to the GL{}\n"
+        "camera pass      {} object triangles handed to the GL{}{}\n"
         "receiver         {}\n"
         "gpu shadow pass  {:.3f} ms\n"
         "gpu main pass    {:.3f} ms\n"
@@ -110,6 +110,7 @@ void run_render_job(const RenderJob& job) {
             : std::string("level of detail off"),
         s.camera_triangles,
         s.camera_triangles < s.scene_triangles ? " (clusters out of view or turned away left out)" : "",
+        s.deferred_objects ? "; objects shaded deferred, once a pixel" : "",
         fmt::format("{}{}",
                     s.shadow_region_w > 0.0f
                         ? fmt::format("technique run only in the {:.3g} x {:.3g} region a shadow can reach",

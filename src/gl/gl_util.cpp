@@ -228,6 +228,32 @@ Texture make_linear_texture(GLenum format, int w, int h) {
   return t;
 }
 
+Texture make_texture(GLenum format, int w, int h) {
+  GLuint id;
+  glCreateTextures(GL_TEXTURE_2D, 1, &id);
+  Texture t(id);
+  glTextureStorage2D(id, 1, format, w, h);
+  return t;
+}
+
+Framebuffer make_framebuffer(std::initializer_list<GLuint> colors, GLuint depth, const char* what,
+                             int w, int h) {
+  GLuint id;
+  glCreateFramebuffers(1, &id);
+  Framebuffer f(id);
+  std::vector<GLenum> buffers;
+  for (const GLuint c : colors) {
+    const GLenum attachment = GL_COLOR_ATTACHMENT0 + static_cast<GLenum>(buffers.size());
+    glNamedFramebufferTexture(id, attachment, c, 0);
+    buffers.push_back(attachment);
+  }
+  if (depth) glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, depth, 0);
+  glNamedFramebufferDrawBuffers(id, static_cast<GLsizei>(buffers.size()), buffers.data());
+  if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw RuntimeError(fmt::format("{} framebuffer ({} x {}) is incomplete", what, w, h));
+  return f;
+}
+
 Framebuffer make_color_framebuffer(GLuint texture, const char* what, int w, int h) {
   GLuint id;
   glCreateFramebuffers(1, &id);

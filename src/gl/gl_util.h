@@ -3,6 +3,7 @@
 #include <epoxy/gl.h>
 
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -98,6 +99,12 @@ void set_filter_clamped(GLuint texture, GLenum min_filter, GLenum mag_filter);
 // A w x h 2D texture of one level in `format`, bilinear and clamped (set_filter_clamped).
 Texture make_linear_texture(GLenum format, int w, int h);
 
+// A w x h 2D texture of one level in `format`, default sampling.
+Texture make_texture(GLenum format, int w, int h);
+// A framebuffer drawing into `colors` (attachments 0, 1, ... in order) and `depth` (0: none);
+// RuntimeError naming `what` if the GL finds it incomplete.
+Framebuffer make_framebuffer(std::initializer_list<GLuint> colors, GLuint depth, const char* what,
+                             int w, int h);
 // A framebuffer whose one colour attachment is `texture` (w x h); RuntimeError naming `what`
 // if the GL finds it incomplete.
 Framebuffer make_color_framebuffer(GLuint texture, const char* what, int w, int h);

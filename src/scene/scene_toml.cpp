@@ -399,7 +399,7 @@ class SceneReader {
         "width", "height", "technique", "ambient", "shadow_map_size", "bias_slope",
         "bias_constant", "normal_offset", "shadow_filter", "parts", "samples",
         "reference_samples", "msaa", "shadow_lod", "shadow_cache", "coarse_receiver",
-        "cluster_culling"};
+        "cluster_culling", "deferred_objects"};
     RenderOptions o;
     o.technique_options = Parameters("render", base_dir_);
     std::vector<std::string_view> keys(std::begin(kCommon), std::end(kCommon));
@@ -443,6 +443,7 @@ class SceneReader {
     r.boolean("shadow_cache", o.shadow_cache);
     r.boolean("coarse_receiver", o.coarse_receiver);
     r.boolean("cluster_culling", o.cluster_culling);
+    r.boolean("deferred_objects", o.deferred_objects);
     r.string("shadow_filter", o.shadow_filter);
     if (r.has("shadow_filter") && o.shadow_filter != "bilinear" && o.shadow_filter != "nearest")
       r.fail("shadow_filter",

@@ -1,10 +1,25 @@
 // Virtual objects: Lambert over the light parts plus ambient, darkened by the technique's
 // shadow (cast by other objects and by themselves).
+#ifdef FSS_OBJECT_DEFERRED
+// The objects' pixels shaded once each after their surfaces were drawn (renderer.cpp, "the
+// deferred object pass"): a fullscreen pass that reads what FSS_OBJECT_GBUFFER wrote, where
+// drawing the triangles themselves would run the technique over a block of pixels for every
+// sub-pixel triangle. Only while the maps are fresh: no vertex cache, no lattice.
+// Drawn at depth 1 against the G-buffer's depth (GL_GREATER), tested before the shader runs:
+// only the pixels where a surface was drawn run it.
+layout(early_fragment_tests) in;
+uniform sampler2D u_gbuffer_world;   // world position
+uniform sampler2D u_gbuffer_normal;  // the seen side's unit normal
+uniform sampler2D u_gbuffer_albedo;  // base colour factor times texture, linear
+const vec3 v_cached = vec3(0.0);
+const vec3 v_direct = vec3(0.0);
+#else
 in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 in vec3 v_cached;  // surface.vert: all three vertices lit (x), in umbra (y); distance (z)
 in vec3 v_direct;  // surface.vert: the vertices' unshadowed direct light, while cached
+#endif
 #ifdef FSS_OBJECT_CACHED
 // While the maps are reused, for techniques dearer than a few lookups (renderer.cpp): every
 // pixel's shadow from its triangle's lattice of samples (shading/surface_cache.h), or from its
@@ -93,10 +108,31 @@ uniform bool u_vertex_cached;   // v_cached holds its vertices' shadow (surface.
 uniform bool u_composite_only;  // draw(): nobody reads the AOVs, only the colour counts
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_aov;
+#ifdef FSS_OBJECT_GBUFFER
+layout(location = 2) out vec4 o_albedo;
+#endif
 void main() {
+#ifdef FSS_OBJECT_DEFERRED
+  ivec2 pixel = ivec2(gl_FragCoord.xy);
+  vec3 P = texelFetch(u_gbuffer_world, pixel, 0).xyz;
+  vec3 N = texelFetch(u_gbuffer_normal, pixel, 0).xyz;
+  vec3 albedo = texelFetch(u_gbuffer_albedo, pixel, 0).rgb;
+  const bool front = true;
+#else
+  vec3 P = v_world;
   vec3 N = normalize(v_normal);
   bool front = gl_FrontFacing != u_flip_facing;
   if (!front) N = -N;  // open scanned meshes show their inside
+  vec3 albedo = u_albedo * texture(u_base_color, v_uv).rgb;
+#endif
+#ifdef FSS_OBJECT_GBUFFER
+  // The surface alone, in floats as the forward pass has it: the deferred pass's picture is
+  // the forward one's.
+  o_color = vec4(P, 1.0);
+  o_aov = vec4(N, 0.0);
+  o_albedo = vec4(albedo, 0.0);
+  return;
+#endif
   float shadow, visibility, distance;
   // While the maps are reused: a triangle whose three vertices are all lit is taken as lit
   // without the technique, one whose three are all in umbra as umbra, on the side whose
@@ -123,9 +159,9 @@ void main() {
   // default fuzzy's about 1.1x longer (Elephant 59-60 -> 65-69 ms, 20 frames;
   // docs/benchmarks.md).
 #ifdef FSS_VERTEX_DIRECT
-  vec3 direct = cached ? v_direct : fss_lambert(v_world, N);
+  vec3 direct = cached ? v_direct : fss_lambert(P, N);
 #else
-  vec3 direct = fss_lambert(v_world, N);
+  vec3 direct = fss_lambert(P, N);
 #endif
   if (cached && v_cached.x >= 0.9999) {
     shadow = 0.0;
@@ -141,10 +177,9 @@ void main() {
     visibility = 0.0;
     distance = 0.0;
   } else {
-    fss_technique(v_world, N, shadow, visibility, distance);
+    fss_technique(P, N, shadow, visibility, distance);
   }
 #endif
-  vec3 albedo = u_albedo * texture(u_base_color, v_uv).rgb;
   // Alpha 0: nothing of the background shows through an object (Frame::transmittance).
   o_color = vec4(albedo * (u_ambient + (1.0 - u_ambient) * direct * (1.0 - shadow)), 0.0);
   o_aov = vec4(shadow, visibility, distance, 1.0);

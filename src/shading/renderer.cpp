@@ -97,6 +97,8 @@ std::vector<std::uint8_t> to_gl_rows(const std::uint8_t* rgb, int w, int h) {
 constexpr int kBaseColorUnit = 8;
 // The receiver's shadow cache (shading/receiver_cache.h).
 constexpr int kReceiverCacheUnit = 9;
+// The deferred object pass's four G-buffer textures (world, normal, albedo, depth).
+constexpr int kGbufferUnit = 10;
 // Its longest side: twice the maps' side (half a texel at the finest footprint over one
 // part's shadow), but no more than the output's longest side: the fill runs the technique once
 // per texel, and a cache of more texels than the picture has pixels would cost more than the
@@ -109,9 +111,12 @@ int receiver_cache_max_side(int map_size, int width, int height) {
 // caller's context.
 struct StateGuard {
   // fss's units: the maps, the depth bounds, the technique's first (Technique::bind: the
-  // fuzzy table, 2D or 3D), the base colour and the receiver cache.
-  static constexpr int kUnitCount = 5;
-  static constexpr int kUnits[kUnitCount] = {0, 1, 2, kBaseColorUnit, kReceiverCacheUnit};
+  // fuzzy table, 2D or 3D), the base colour, the receiver cache and the deferred object
+  // pass's six textures.
+  static constexpr int kUnitCount = 11;
+  static constexpr int kUnits[kUnitCount] = {0, 1, 2, kBaseColorUnit, kReceiverCacheUnit,
+                                             kGbufferUnit, kGbufferUnit + 1, kGbufferUnit + 2,
+                                             kGbufferUnit + 3, kGbufferUnit + 4, kGbufferUnit + 5};
   GLint fbo = 0, read_fbo = 0, program = 0, vao = 0, viewport[4] = {0, 0, 0, 0}, active = 0;
   // Shader storage: the parts (0), the vertex cache (1) and the surface cache's (2-6).
   static constexpr int kStorageBindings = 7;
@@ -246,6 +251,16 @@ struct Renderer::Impl {
   std::vector<std::shared_ptr<const CasterLod>> caster_lod_sources;
   gl::GpuMesh receiver;
   gl::Program receiver_program, object_program, background_program, depth_program;
+  // The deferred object pass (object.frag's FSS_OBJECT_GBUFFER and FSS_OBJECT_DEFERRED,
+  // gbuffer_depth.frag) and its surfaces: world position, normal, albedo (RGBA32F: the forward
+  // pass's floats exactly) and depth.
+  gl::Program object_gbuffer_program, object_deferred_program, gbuffer_depth_program,
+      gbuffer_copy_program;
+  gl::Framebuffer gbuffer_fbo, shaded_fbo;
+  gl::Texture gbuffer_world, gbuffer_normal, gbuffer_albedo, gbuffer_depth;
+  // The shaded objects (colour and AOVs, floats) before they go into the target.
+  gl::Texture shaded_color, shaded_aov;
+  int gbuffer_w = 0, gbuffer_h = 0;
   // The receiver with the shadow history (shadow_history.glsl), compiled when first needed: a
   // receiver without its texture cache (a depth receiver). The plain one declares no images
   // nor counters: with them llvmpipe took 1.26x longer over a reused fuzzy frame (Elephant 106
@@ -354,25 +369,10 @@ struct Renderer::Impl {
 
   void ensure_target(int w, int h) {
     if (fbo && w == target_w && h == target_h) return;
-    GLuint id;
-    glCreateTextures(GL_TEXTURE_2D, 1, &id);
-    color = gl::Texture(id);
-    glTextureStorage2D(id, 1, GL_SRGB8_ALPHA8, w, h);
-    glCreateTextures(GL_TEXTURE_2D, 1, &id);
-    aov = gl::Texture(id);
-    glTextureStorage2D(id, 1, GL_RGBA32F, w, h);
-    glCreateTextures(GL_TEXTURE_2D, 1, &id);
-    depth = gl::Texture(id);
-    glTextureStorage2D(id, 1, GL_DEPTH_COMPONENT32F, w, h);
-    glCreateFramebuffers(1, &id);
-    fbo = gl::Framebuffer(id);
-    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, color.get(), 0);
-    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT1, aov.get(), 0);
-    glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, depth.get(), 0);
-    const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    glNamedFramebufferDrawBuffers(id, 2, bufs);
-    if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw RuntimeError("offscreen framebuffer is incomplete");
+    color = gl::make_texture(GL_SRGB8_ALPHA8, w, h);
+    aov = gl::make_texture(GL_RGBA32F, w, h);
+    depth = gl::make_texture(GL_DEPTH_COMPONENT32F, w, h);
+    fbo = gl::make_framebuffer({color.get(), aov.get()}, depth.get(), "offscreen", w, h);
     target_w = w;
     target_h = h;
   }
@@ -433,6 +433,8 @@ struct Renderer::Impl {
                                        {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}},
                                       object_defines());
     object_cached_program = gl::Program();
+    object_gbuffer_program = gl::Program();
+    object_deferred_program = gl::Program();
     object_lattice_program = gl::Program();
     object_lattice_composite_program = gl::Program();
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
@@ -728,6 +730,138 @@ struct Renderer::Impl {
     stats.surface_cache_samples = surface_cache.samples();
     stats.surface_cache_bytes = surface_cache.bytes();
     stats.surface_cache_triangles = surface_cache.lattice_triangles();
+  }
+
+  // Whether this frame shades the objects deferred (draw_gbuffer, draw_deferred_objects): while
+  // the maps are fresh (the reused frames read caches, no technique), for a technique of more
+  // than four lookups a part, into a single-sample target (a G-buffer texel is one pixel, not
+  // one sample), render.deferred_objects. Its passes and their waits cost a cheap technique
+  // more than they spare: paired runs at 1280x720, 16 parts, maps re-rendered: the Elephant's
+  // `hard` 32-36 -> 55-57 ms and `sampled` 182-206 -> 231-243, against the default fuzzy's
+  // 386-440 -> 322-324 (the Boboboy's 564-661 -> 487-489).
+  bool deferred_objects(GLuint target, bool offscreen, bool surface_cached, bool use_history) const {
+    if (!scene.render.deferred_objects || objects.empty() || surface_cached || use_history) return false;
+    if (technique->lookups_per_point(maps->count()) <= 4 * maps->count()) return false;
+    if (offscreen) return !ms_fbo;
+    GLint samples = 0;
+    glGetNamedFramebufferParameteriv(target, GL_SAMPLES, &samples);
+    return samples <= 1;
+  }
+
+  void ensure_gbuffer(int w, int h) {
+    if (gbuffer_fbo && w == gbuffer_w && h == gbuffer_h) return;
+    gbuffer_world = gl::make_texture(GL_RGBA32F, w, h);
+    gbuffer_normal = gl::make_texture(GL_RGBA32F, w, h);
+    gbuffer_albedo = gl::make_texture(GL_RGBA32F, w, h);
+    gbuffer_depth = gl::make_texture(GL_DEPTH_COMPONENT32F, w, h);
+    gbuffer_fbo = gl::make_framebuffer({gbuffer_world.get(), gbuffer_normal.get(), gbuffer_albedo.get()},
+                                       gbuffer_depth.get(), "deferred object pass", w, h);
+    shaded_color = gl::make_texture(GL_RGBA32F, w, h);
+    shaded_aov = gl::make_texture(GL_RGBA32F, w, h);
+    // Its depth test reads the G-buffer's depth (draw_gbuffer).
+    shaded_fbo = gl::make_framebuffer({shaded_color.get(), shaded_aov.get()}, gbuffer_depth.get(),
+                                      "deferred shading", w, h);
+    gbuffer_w = w;
+    gbuffer_h = h;
+  }
+
+  // The first `count` of the G-buffer's and shaded textures on units kGbufferUnit on, and
+  // `program`'s samplers of their names.
+  void bind_gbuffer_textures(GLuint program, int count) const {
+    const GLuint textures[6] = {gbuffer_world.get(), gbuffer_normal.get(), gbuffer_albedo.get(),
+                                gbuffer_depth.get(), shaded_color.get(), shaded_aov.get()};
+    const char* names[6] = {"u_gbuffer_world", "u_gbuffer_normal", "u_gbuffer_albedo",
+                            "u_gbuffer_depth", "u_shaded_color", "u_shaded_aov"};
+    for (int k = 0; k < count; ++k) {
+      glBindTextureUnit(kGbufferUnit + k, textures[k]);
+      glProgramUniform1i(program, glGetUniformLocation(program, names[k]), kGbufferUnit + k);
+    }
+  }
+
+  // A fullscreen pass of `frag` (compiled into `program` on first use) made current, reading
+  // the first `textures` of the G-buffer's (bind_gbuffer_textures).
+  void use_gbuffer_program(gl::Program& program, const char* frag, int textures) {
+    if (!program)
+      program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+                                  {GL_FRAGMENT_SHADER, {frag}}});
+    glUseProgram(program.get());
+    bind_gbuffer_textures(program.get(), textures);
+  }
+
+  // The deferred pass's first half: every object's seen surface into the G-buffer (one pass
+  // over the triangles, which the forward path makes twice with its depth pre-pass), then its
+  // depth into `target`, so that the receiver runs its technique only where it is seen.
+  void draw_gbuffer(GLuint target, int w, int h, const glm::mat4& vp, bool offscreen) {
+    ensure_gbuffer(w, h);
+    const GLuint gp = pass_variant(object_gbuffer_program, "object", "GBUFFER");
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, gbuffer_fbo.get());
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    const float zero[4] = {0, 0, 0, 0};
+    for (int k = 0; k < 3; ++k) glClearNamedFramebufferfv(gbuffer_fbo.get(), GL_COLOR, k, zero);
+    const float one = 1.0f;
+    glClearNamedFramebufferfv(gbuffer_fbo.get(), GL_DEPTH, 0, &one);
+    glDisable(GL_BLEND);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glUseProgram(gp);
+    glProgramUniformMatrix4fv(gp, glGetUniformLocation(gp, "u_view_proj"), 1, GL_FALSE,
+                              glm::value_ptr(vp));
+    glProgramUniform1i(gp, glGetUniformLocation(gp, "u_vertex_cached"), 0);
+    glProgramUniform1i(gp, glGetUniformLocation(gp, "u_base_color"), kBaseColorUnit);
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      glBindTextureUnit(kBaseColorUnit, base_color[i]);
+      glProgramUniform3fv(gp, glGetUniformLocation(gp, "u_albedo"), 1, glm::value_ptr(albedo[i]));
+      set_model(gp, i);
+      glProgramUniform1i(gp, glGetUniformLocation(gp, "u_flip_facing"),
+                         glm::determinant(glm::mat3(motion[i])) < 0.0f);
+      set_cull(cull_face(i));
+      glBindVertexArray(objects[i].vao.get());
+      draw_camera_clusters(i);
+    }
+    glDisable(GL_CULL_FACE);
+    // Each seen object pixel shaded once: the fullscreen triangle at depth 1 passes the early
+    // depth test (GL_GREATER) only where the G-buffer's depth holds a surface, so the rest of
+    // the picture runs no shader at all (llvmpipe runs a shader's every line over a block
+    // whose pixels all discard).
+    if (!object_deferred_program)
+      object_deferred_program = gl::make_program(
+          {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+           {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}},
+          "#define FSS_OBJECT_DEFERRED 1\n" + object_defines());
+    const GLuint sp = object_deferred_program.get();
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, shaded_fbo.get());
+    bind_shadowing(sp, vp);
+    bind_gbuffer_textures(sp, 3);
+    glProgramUniform1i(sp, glGetUniformLocation(sp, "u_vertex_cached"), 0);
+    glProgramUniform1i(sp, glGetUniformLocation(sp, "u_composite_only"), !offscreen);
+    glDepthFunc(GL_GREATER);
+    glDepthMask(GL_FALSE);
+    GLfloat range[2] = {0.0f, 1.0f};
+    glGetFloatv(GL_DEPTH_RANGE, range);  // a caller's (draw()), put back after
+    glDepthRangef(1.0f, 1.0f);
+    glBindVertexArray(empty_vao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDepthRangef(range[0], range[1]);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    // The objects' depth into the target.
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
+    use_gbuffer_program(gbuffer_depth_program, "src/shading/gbuffer_depth.frag", 4);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, offscreen ? GL_TRUE : GL_FALSE);
+  }
+
+  // The deferred pass's last step, after the receiver: the shaded object pixels into the
+  // target where their depth equals the target's (not behind the receiver).
+  void draw_deferred_objects() {
+    use_gbuffer_program(gbuffer_copy_program, "src/shading/gbuffer_copy.frag", 6);
+    glDisable(GL_BLEND);
+    glDepthFunc(GL_EQUAL);
+    glDepthMask(GL_FALSE);
+    glBindVertexArray(empty_vao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
   }
 
   // The clusters of each object that can show to the camera at `vp` (clusters.h): back faces
@@ -1032,9 +1166,12 @@ struct Renderer::Impl {
     // keeps it: leaving it out there cost sampled 3-12%.
     select_camera_clusters(vp);
     const bool all_cached = surface_cached && receiver_cache.valid();
-    const bool prepass = use_history ||
+    const bool deferred = deferred_objects(target, offscreen, surface_cached, use_history);
+    stats.deferred_objects = deferred;
+    if (deferred) draw_gbuffer(target, w, h, vp, offscreen);
+    const bool prepass = !deferred && (use_history ||
                          stats.scene_triangles * 2 <= static_cast<std::size_t>(w) * h ||
-                         (!all_cached && !one_lookup_a_part());
+                         (!all_cached && !one_lookup_a_part()));
     glDisable(GL_BLEND);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glUseProgram(depth_program.get());
@@ -1121,7 +1258,11 @@ struct Renderer::Impl {
       glProgramUniform1i(program, glGetUniformLocation(program, "u_flip_facing"),
                          glm::determinant(glm::mat3(motion[i])) < 0.0f);
     };
-    for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (deferred) {
+      draw_deferred_objects();
+      for (const shading::ClusterDraw& d : cluster_draws) stats.camera_triangles += d.triangles;
+    }
+    for (std::size_t i = 0; !deferred && i < objects.size(); ++i) {
       glBindTextureUnit(kBaseColorUnit, base_color[i]);
       if (vertex_cached) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, vertex_shadow[i].get());
       set_cull(cull_face(i));

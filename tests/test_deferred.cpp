@@ -1,0 +1,135 @@
+// The deferred object pass (render.deferred_objects; docs/rendering.md, "The deferred object
+// pass"): with the maps fresh and a technique of more than four lookups a part, the objects'
+// surfaces go into a G-buffer and each object pixel runs the technique once. The picture is
+// the forward pass's to the byte, in render() and in draw() into a caller's framebuffer,
+// wherever an object is half under the receiver, mirrored, or an open mesh shows its inside.
+#include <epoxy/gl.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <gtest/gtest.h>
+
+#include "fss/renderer.h"
+#include "test_util.h"
+
+namespace fss {
+namespace {
+
+// The sphere scene seen from the side, the sphere sunk a third into the plane (the receiver
+// hides its bottom), beside CGAL's bunny (an open scan, its inside seen through its holes).
+Scene deferred_scene(const std::string& technique, bool deferred) {
+  Scene s = test::sphere_over_plane(96, 0.15f, 0.25f, 0.8f, 16, technique);
+  test::view_sphere_from_the_side(s);
+  s.camera.target = {0.0f, 0.2f, 0.0f};
+  Object bunny;
+  bunny.mesh = test::data_dir() / "meshes" / "bunny00.off";
+  bunny.fit_height = 0.4f;
+  bunny.position = {0.35f, 0.0f, -0.3f};
+  s.objects.push_back(bunny);
+  s.render.deferred_objects = deferred;
+  return s;
+}
+
+void expect_same(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b,
+                 const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differ += a[i] != b[i];
+  EXPECT_EQ(differ, 0u) << what;
+}
+
+}  // namespace
+
+TEST(Deferred, SamePictureAsTheForwardPass) {
+  test::gl_context();
+  for (const char* technique : {"fuzzy", "pcss"}) {
+    Renderer on(deferred_scene(technique, true)), off(deferred_scene(technique, false));
+    // Mirrored in x: the GL's facing turns round with the winding.
+    const glm::mat4 mirror = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f));
+    for (int pass = 0; pass < 2; ++pass) {
+      const Frame a = on.render(), b = off.render();
+      const std::string what = std::string(technique) + (pass ? ", mirrored" : "");
+      EXPECT_TRUE(on.stats().deferred_objects) << what;
+      EXPECT_FALSE(off.stats().deferred_objects) << what;
+      expect_same(a.composite, b.composite, what);
+      EXPECT_EQ(a.shadow, b.shadow) << what;
+      EXPECT_EQ(a.visibility, b.visibility) << what;
+      EXPECT_EQ(a.distance, b.distance) << what;
+      EXPECT_EQ(a.mask, b.mask) << what;
+      on.set_object_transform(1, mirror);
+      off.set_object_transform(1, mirror);
+      on.invalidate_shadows();
+      off.invalidate_shadows();
+    }
+  }
+}
+
+// Where it does not run: a technique of a lookup or so a part (its passes cost more than
+// they spare), a frame whose maps are reused (it reads caches, no technique), multisampling.
+TEST(Deferred, OnlyForDearTechniquesWithFreshMapsAndOneSample) {
+  test::gl_context();
+  {
+    Renderer r(deferred_scene("sampled", true));
+    r.render();
+    EXPECT_FALSE(r.stats().deferred_objects);
+  }
+  {
+    Renderer r(deferred_scene("fuzzy", true));
+    r.render();
+    EXPECT_TRUE(r.stats().deferred_objects);
+    Camera moved = deferred_scene("fuzzy", true).camera;
+    moved.position.x += 0.01f;
+    r.set_camera(moved);
+    r.render();
+    EXPECT_EQ(r.stats().shadow_passes, 1u);
+    EXPECT_FALSE(r.stats().deferred_objects);
+  }
+  {
+    Scene s = deferred_scene("fuzzy", true);
+    s.render.msaa = 2;
+    Renderer r(s);
+    r.render();
+    EXPECT_FALSE(r.stats().deferred_objects);
+  }
+}
+
+// draw() into a caller's framebuffer (24-bit depth, a depth range of its own): the same
+// bytes with the pass on and off, and the caller's depth range left as it was.
+TEST(Deferred, DrawIntoCallersFramebufferIsTheSame) {
+  test::gl_context();
+  const int size = 96;
+  GLuint color[2], depth[2], fbo[2];
+  glCreateTextures(GL_TEXTURE_2D, 2, color);
+  glCreateRenderbuffers(2, depth);
+  glCreateFramebuffers(2, fbo);
+  std::vector<std::uint8_t> pixels[2];
+  for (int k = 0; k < 2; ++k) {
+    glTextureStorage2D(color[k], 1, GL_SRGB8_ALPHA8, size, size);
+    glNamedRenderbufferStorage(depth[k], GL_DEPTH_COMPONENT24, size, size);
+    glNamedFramebufferTexture(fbo[k], GL_COLOR_ATTACHMENT0, color[k], 0);
+    glNamedFramebufferRenderbuffer(fbo[k], GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth[k]);
+    Renderer r(deferred_scene("fuzzy", k == 0));
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo[k]);
+    glDepthRangef(0.0f, 0.75f);
+    r.draw(fbo[k], size, size, true);
+    EXPECT_EQ(r.stats().deferred_objects, k == 0);
+    GLfloat range[2] = {0.0f, 0.0f};
+    glGetFloatv(GL_DEPTH_RANGE, range);
+    EXPECT_FLOAT_EQ(range[0], 0.0f);
+    EXPECT_FLOAT_EQ(range[1], 0.75f);
+    glDepthRangef(0.0f, 1.0f);
+    pixels[k].resize(static_cast<std::size_t>(size) * size * 4);
+    glGetTextureImage(color[k], 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(pixels[k].size()),
+                      pixels[k].data());
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  expect_same(pixels[0], pixels[1], "draw()");
+  glDeleteFramebuffers(2, fbo);
+  glDeleteTextures(2, color);
+  glDeleteRenderbuffers(2, depth);
+}
+
+}  // namespace fss
