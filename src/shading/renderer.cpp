@@ -735,10 +735,12 @@ struct Renderer::Impl {
   // Whether this frame shades the objects deferred (draw_gbuffer, draw_deferred_objects): while
   // the maps are fresh (the reused frames read caches, no technique), for a technique of more
   // than four lookups a part, into a single-sample target (a G-buffer texel is one pixel, not
-  // one sample), render.deferred_objects. Its passes and their waits cost a cheap technique
-  // more than they spare: paired runs at 1280x720, 16 parts, maps re-rendered: the Elephant's
-  // `hard` 32-36 -> 55-57 ms and `sampled` 182-206 -> 231-243, against the default fuzzy's
-  // 386-440 -> 322-324 (the Boboboy's 564-661 -> 487-489).
+  // one sample), when render.deferred_objects asks for it (off by default: on llvmpipe the
+  // frame after a deferred one draws its shadow maps about twice as slowly, for a cause not
+  // found, which costs the Elephant's frame more than its main pass gains; docs/rendering.md).
+  // Its passes cost a cheap technique more than they spare: paired runs at 1280x720, 16
+  // parts, maps re-rendered: the Elephant's `hard` 32-36 -> 55-57 ms and `sampled` 182-206 ->
+  // 231-243.
   bool deferred_objects(GLuint target, bool offscreen, bool surface_cached, bool use_history) const {
     if (!scene.render.deferred_objects || objects.empty() || surface_cached || use_history) return false;
     if (technique->lookups_per_point(maps->count()) <= 4 * maps->count()) return false;
@@ -820,15 +822,15 @@ struct Renderer::Impl {
       draw_camera_clusters(i);
     }
     glDisable(GL_CULL_FACE);
-    // Each seen object pixel shaded once: the fullscreen triangle at depth 1 passes the early
-    // depth test (GL_GREATER) only where the G-buffer's depth holds a surface, so the rest of
+    // Each seen object pixel shaded once: the fullscreen triangle at the far plane
+    // (FSS_FULLSCREEN_FAR) passes the early depth test (GL_GREATER) only where the G-buffer's depth holds a surface, so the rest of
     // the picture runs no shader at all (llvmpipe runs a shader's every line over a block
     // whose pixels all discard).
     if (!object_deferred_program)
       object_deferred_program = gl::make_program(
           {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
            {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}},
-          "#define FSS_OBJECT_DEFERRED 1\n" + object_defines());
+          "#define FSS_OBJECT_DEFERRED 1\n#define FSS_FULLSCREEN_FAR 1\n" + object_defines());
     const GLuint sp = object_deferred_program.get();
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, shaded_fbo.get());
     bind_shadowing(sp, vp);
@@ -839,7 +841,7 @@ struct Renderer::Impl {
     glDepthMask(GL_FALSE);
     GLfloat range[2] = {0.0f, 1.0f};
     glGetFloatv(GL_DEPTH_RANGE, range);  // a caller's (draw()), put back after
-    glDepthRangef(1.0f, 1.0f);
+    glDepthRangef(0.0f, 1.0f);  // FSS_FULLSCREEN_FAR's depth 1 is the far plane
     glBindVertexArray(empty_vao.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glDepthRangef(range[0], range[1]);
