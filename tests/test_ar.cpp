@@ -36,10 +36,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path data_dir() {
-  if (const char* d = std::getenv("FSS_DATA_DIR"); d && *d) return d;
-  return fs::path(FSS_SOURCE_DIR) / "data";
-}
+using fss::test::data_dir;
 fs::path photos() { return data_dir() / "photos"; }
 
 std::string fmt_name(int i) {

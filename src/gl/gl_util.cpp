@@ -219,20 +219,17 @@ void set_filter_clamped(GLuint texture, GLenum min_filter, GLenum mag_filter) {
   glTextureParameteri(texture, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
 }
 
-Texture make_linear_texture(GLenum format, int w, int h) {
-  GLuint id;
-  glCreateTextures(GL_TEXTURE_2D, 1, &id);
-  Texture t(id);
-  glTextureStorage2D(id, 1, format, w, h);
-  set_filter_clamped(id, GL_LINEAR, GL_LINEAR);
-  return t;
-}
-
 Texture make_texture(GLenum format, int w, int h) {
   GLuint id;
   glCreateTextures(GL_TEXTURE_2D, 1, &id);
   Texture t(id);
   glTextureStorage2D(id, 1, format, w, h);
+  return t;
+}
+
+Texture make_linear_texture(GLenum format, int w, int h) {
+  Texture t = make_texture(format, w, h);
+  set_filter_clamped(t.get(), GL_LINEAR, GL_LINEAR);
   return t;
 }
 

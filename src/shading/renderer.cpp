@@ -97,7 +97,8 @@ std::vector<std::uint8_t> to_gl_rows(const std::uint8_t* rgb, int w, int h) {
 constexpr int kBaseColorUnit = 8;
 // The receiver's shadow cache (shading/receiver_cache.h).
 constexpr int kReceiverCacheUnit = 9;
-// The deferred object pass's four G-buffer textures (world, normal, albedo, depth).
+// The deferred object pass's six textures: the G-buffer's world, normal, albedo and depth, then
+// the shaded colour and AOVs (bind_gbuffer_textures).
 constexpr int kGbufferUnit = 10;
 // Its longest side: twice the maps' side (half a texel at the finest footprint over one
 // part's shadow), but no more than the output's longest side: the fill runs the technique once
@@ -813,13 +814,10 @@ struct Renderer::Impl {
     glProgramUniform1i(gp, glGetUniformLocation(gp, "u_base_color"), kBaseColorUnit);
     for (std::size_t i = 0; i < objects.size(); ++i) {
       glBindTextureUnit(kBaseColorUnit, base_color[i]);
-      glProgramUniform3fv(gp, glGetUniformLocation(gp, "u_albedo"), 1, glm::value_ptr(albedo[i]));
-      set_model(gp, i);
-      glProgramUniform1i(gp, glGetUniformLocation(gp, "u_flip_facing"),
-                         glm::determinant(glm::mat3(motion[i])) < 0.0f);
+      use_object_program(gp, i);
       set_cull(cull_face(i));
       glBindVertexArray(objects[i].vao.get());
-      draw_camera_clusters(i);
+      draw_ranges(cluster_draws[i]);
     }
     glDisable(GL_CULL_FACE);
     // Each seen object pixel shaded once: the fullscreen triangle at the far plane
@@ -873,23 +871,38 @@ struct Renderer::Impl {
   void select_camera_clusters(const glm::mat4& vp) {
     cluster_draws.resize(objects.size());
     stats.camera_triangles = 0;
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-      shading::ClusterDraw& d = cluster_draws[i];
-      if (scene.render.cluster_culling) {
-        shading::select_clusters(clusters[i], vp * motion[i], cull[i] == GL_BACK, d);
-      } else {
-        d.counts.assign(1, objects[i].index_count);
-        d.offsets.assign(1, nullptr);
-        d.triangles = static_cast<std::size_t>(objects[i].index_count) / 3;
-      }
-    }
+    for (std::size_t i = 0; i < objects.size(); ++i)
+      camera_ranges(clusters[i], objects[i].index_count, i, vp, cluster_draws[i]);
   }
 
-  void draw_camera_clusters(std::size_t i) const {
-    const shading::ClusterDraw& d = cluster_draws[i];
+  // Into `out`, the ranges of object i's `list` of clusters (over an index buffer of `count`
+  // indices from its start) that show to the camera at `vp`; the whole buffer as one range
+  // with render.cluster_culling off or no clusters.
+  void camera_ranges(const std::vector<shading::Cluster>& list, GLsizei count, std::size_t i,
+                     const glm::mat4& vp, shading::ClusterDraw& out) const {
+    if (scene.render.cluster_culling && !list.empty()) {
+      shading::select_clusters(list, vp * motion[i], cull[i] == GL_BACK, out);
+      return;
+    }
+    out.counts.assign(1, count);
+    out.offsets.assign(1, nullptr);
+    out.triangles = static_cast<std::size_t>(count) / 3;
+  }
+
+  static void draw_ranges(const shading::ClusterDraw& d) {
     if (d.counts.empty()) return;
     glMultiDrawElements(GL_TRIANGLES, d.counts.data(), GL_UNSIGNED_INT, d.offsets.data(),
                         static_cast<GLsizei>(d.counts.size()));
+  }
+
+  // Object i's uniforms on `program`, made current for its draw.
+  void use_object_program(GLuint program, std::size_t i) const {
+    glUseProgram(program);
+    glProgramUniform3fv(program, glGetUniformLocation(program, "u_albedo"), 1,
+                        glm::value_ptr(albedo[i]));
+    set_model(program, i);
+    glProgramUniform1i(program, glGetUniformLocation(program, "u_flip_facing"),
+                       glm::determinant(glm::mat3(motion[i])) < 0.0f);
   }
 
   // A motion that mirrors (negative determinant) turns the mesh's winding around.
@@ -1184,7 +1197,7 @@ struct Renderer::Impl {
       set_model(depth_program.get(), i);
       set_cull(cull_face(i));
       glBindVertexArray(objects[i].vao.get());
-      draw_camera_clusters(i);
+      draw_ranges(cluster_draws[i]);
     }
     glDisable(GL_CULL_FACE);
     // Offscreen, alpha carries the photo's transmittance (Frame::transmittance); a caller's
@@ -1251,15 +1264,6 @@ struct Renderer::Impl {
       if (use_history) history.set_uniforms(program, vp, proj);
       glProgramUniform1i(program, glGetUniformLocation(program, "u_base_color"), kBaseColorUnit);
     }
-    // Object i's uniforms on `program` (bound for the draw).
-    auto object_uniforms = [&](GLuint program, std::size_t i) {
-      glUseProgram(program);
-      glProgramUniform3fv(program, glGetUniformLocation(program, "u_albedo"), 1,
-                          glm::value_ptr(albedo[i]));
-      set_model(program, i);
-      glProgramUniform1i(program, glGetUniformLocation(program, "u_flip_facing"),
-                         glm::determinant(glm::mat3(motion[i])) < 0.0f);
-    };
     if (deferred) {
       draw_deferred_objects();
       for (const shading::ClusterDraw& d : cluster_draws) stats.camera_triangles += d.triangles;
@@ -1271,29 +1275,22 @@ struct Renderer::Impl {
       const GLuint vao = objects[i].vao.get();
       glBindVertexArray(vao);
       if (!surface_cached) {
-        object_uniforms(op, i);
-        draw_camera_clusters(i);
+        use_object_program(op, i);
+        draw_ranges(cluster_draws[i]);
         stats.camera_triangles += cluster_draws[i].triangles;
         continue;
       }
       const SurfaceCache::Draw d = surface_cache.bind(i);
       glVertexArrayElementBuffer(vao, d.indices);
       if (d.plain > 0) {
-        object_uniforms(op, i);
-        if (scene.render.cluster_culling && d.plain_clusters && !d.plain_clusters->empty()) {
-          shading::select_clusters(*d.plain_clusters, vp * motion[i], cull[i] == GL_BACK, plain_draw);
-          if (!plain_draw.counts.empty())
-            glMultiDrawElements(GL_TRIANGLES, plain_draw.counts.data(), GL_UNSIGNED_INT,
-                                plain_draw.offsets.data(), static_cast<GLsizei>(plain_draw.counts.size()));
-          stats.camera_triangles += plain_draw.triangles;
-        } else {
-          glDrawElements(GL_TRIANGLES, d.plain, GL_UNSIGNED_INT, nullptr);
-          stats.camera_triangles += static_cast<std::size_t>(d.plain) / 3;
-        }
+        use_object_program(op, i);
+        camera_ranges(*d.plain_clusters, d.plain, i, vp, plain_draw);
+        draw_ranges(plain_draw);
+        stats.camera_triangles += plain_draw.triangles;
       }
       stats.camera_triangles += static_cast<std::size_t>(d.lattice) / 3;
       if (d.lattice > 0) {
-        object_uniforms(lattice_op, i);
+        use_object_program(lattice_op, i);
         glDrawElements(GL_TRIANGLES, d.lattice, GL_UNSIGNED_INT,
                        reinterpret_cast<const void*>(static_cast<std::uintptr_t>(d.plain) * sizeof(GLuint)));
       }

@@ -91,7 +91,7 @@ class SurfaceCache {
   // FSS_OBJECT_LATTICE), then `lattice` indices of triangles with a lattice on some side (with
   // it; gl_PrimitiveID counts them from 0). `plain_clusters`: the object's clusters with the
   // plain triangles of each, as ranges of `indices` (those with none left out; empty without
-  // clusters). The lattice draw stays one draw: gl_PrimitiveID would restart in each range.
+  // clusters); never null. The lattice draw stays one draw: gl_PrimitiveID would restart in each range.
   struct Draw {
     GLuint indices = 0;
     GLsizei plain = 0, lattice = 0;
