@@ -92,6 +92,7 @@ double median_ms(int frames, F&& draw) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  fss::keep_heap_between_frames();
   std::filesystem::path model = "out/bench/models/Elephant-39290.ply";
   fss::BenchOptions o;
   o.frames = 10;

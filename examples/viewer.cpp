@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "fss/context.h"
 #include "fss/error.h"
 #include "fss/renderer.h"
 #include "fss/technique.h"
@@ -46,6 +47,7 @@ bool g_quit = false;
 }  // namespace
 
 int main(int argc, char** argv) {
+  fss::keep_heap_between_frames();
   if (argc != 2) {
     std::fprintf(stderr, "usage: fss_viewer SCENE.toml\n");
     return 2;

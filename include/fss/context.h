@@ -30,4 +30,15 @@ class HeadlessContext {
 // GL_RENDERER, GL_VERSION of the current context.
 std::string gl_renderer_string();
 
+// Keeps the memory a frame frees for the next frame, for a process that renders on a software
+// rasteriser (Mesa's llvmpipe). llvmpipe allocates each frame's binned scene on the heap and
+// frees it when the frame is done; glibc then hands the top of the heap back to the system
+// (its trim threshold rises only after large mmap'd frees), and the next frame touches fresh
+// pages. One page fault per 4 KiB made the Elephant's 16-part shadow pass 105 -> 224 GPU ms
+// whenever the frame before drew more than its own maps (docs/rendering.md, "The heap between
+// frames"). Sets glibc's trim threshold to 512 MiB and its mmap threshold to 32 MiB, the most
+// its own adaptation would reach; does nothing on other C libraries. fss's executables call it
+// first thing; an application may, since it changes the whole process's allocator.
+void keep_heap_between_frames();
+
 }  // namespace fss

@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/commands.h"
+#include "fss/context.h"
 #include "fss/error.h"
 #include "fss/io.h"
 #include "fss/version.h"
@@ -85,6 +86,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  fss::keep_heap_between_frames();
   const int code = run(argc, argv);
 #if defined(__SANITIZE_ADDRESS__)
   // The sanitizer build's leak check, now rather than after the static destructors: at exit

@@ -3,6 +3,9 @@
 
 #include <cstring>
 #include <vector>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <fmt/format.h>
 
@@ -10,6 +13,14 @@
 #include "fss/error.h"
 
 namespace fss {
+
+void keep_heap_between_frames() {
+#if defined(__GLIBC__)
+  // Either call also turns off glibc's dynamic thresholds (mallopt(3)), so both are set.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
+}
 
 struct HeadlessContext::Impl {
   EGLDisplay display = EGL_NO_DISPLAY;
