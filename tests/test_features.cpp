@@ -483,3 +483,54 @@ TEST(FuzzyFeatures, RectPartsCarryTheCellsThatTileTheLight) {
     EXPECT_EQ(p.sub_light_v, glm::vec3(0.0f));
   }
 }
+
+// Which inputs a system's rules read: the smooth systems' visibility is a placeholder (its one
+// term `any` is in no rule), so the renderer need not compute it; the paper's reads both.
+TEST(FuzzyFeatures, ReadsSaysWhichInputsTheRulesName) {
+  EXPECT_EQ(FuzzySystem::shipped("paper").reads(), (std::vector<bool>{true, true}));
+  for (const char* name : {"smooth-16", "smooth-4", "smooth-visibility"})
+    EXPECT_EQ(FuzzySystem::shipped(name).reads(), (std::vector<bool>{false, true})) << name;
+  // A placeholder feature compiles to the constant 1, its GLSL left out.
+  const std::string glsl = fss::features_glsl({0, 3}, {false, true});
+  EXPECT_NE(glsl.find("fss_feature_visibility(vec3 P, vec3 N, FssAccum a) { return 1.0;"),
+            std::string::npos) << glsl;
+  EXPECT_EQ(glsl.find("fss_accum_end"), std::string::npos) << glsl;
+}
+
+// fis_aov for the default system, which reads smooth_visibility only: "system" (the default)
+// leaves out the per-part accumulator and takes its AOVs from the filter (exactly 1 and 0 at
+// the ends, with the shadow), "paper" runs it for m / n. The shadow is the same either way:
+// the table does not change along the placeholder axis.
+TEST(FuzzyFeatures, DefaultSystemsAovsComeFromTheFilterUnlessThePapersAreAsked) {
+  fss::test::gl_context();
+  const int size = 64;
+  fss::Scene s = fss::test::sphere_over_plane(size, 0.5f, 0.25f, 0.8f, 16, "fuzzy");
+  s.lights[0].center = {1.2f, 2.0f, 0.0f};
+  const fss::Frame own = fss::Renderer(s).render();
+  s.render.technique_options.set("fis_aov", "paper");
+  const fss::Frame paper = fss::Renderer(s).render();
+  int lit = 0, umbra = 0, differ = 0;
+  float largest = 0.0f;
+  for (std::size_t i = 0; i < own.shadow.size(); ++i) {
+    if (!own.mask[i]) continue;
+    largest = std::max(largest, std::abs(own.shadow[i] - paper.shadow[i]));
+    if (own.shadow[i] == 0.0f) {
+      ++lit;
+      EXPECT_EQ(own.visibility[i], 1.0f) << i;
+      EXPECT_EQ(own.distance[i], 1.0f) << i;  // no blocked part
+    }
+    if (own.shadow[i] == 1.0f) {
+      ++umbra;
+      EXPECT_EQ(own.visibility[i], 0.0f) << i;
+    }
+    // Between the ends the filtered visibility is what the shadow is made of: the smooth
+    // systems are close to the identity shadow = 1 - smooth_visibility (docs/fuzzy-system.md).
+    if (own.shadow[i] > 0.0f && own.shadow[i] < 1.0f)
+      EXPECT_NEAR(own.visibility[i], 1.0f - own.shadow[i], 0.05f) << i;
+    differ += own.visibility[i] != paper.visibility[i];
+  }
+  EXPECT_LE(largest, 1e-6f);
+  EXPECT_GT(lit, 500);
+  EXPECT_GT(umbra, 20);
+  EXPECT_GT(differ, 100);  // m / n steps where the filter does not
+}

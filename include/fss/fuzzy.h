@@ -47,11 +47,17 @@ struct FuzzyTechniqueOptions {
   // as little, its early outs no longer save what the reading costs (docs/fuzzy-system.md).
   enum class DepthBounds { automatic, on, off } depth_bounds = DepthBounds::automatic;
   bool use_depth_bounds() const;
-  // [render] fis_aov: what the visibility and distance AOVs hold. "paper" (default): m / n
-  // and the occluder distance, whatever the system reads; "inputs": the system's own first
-  // two inputs in axis order (visibility, then its second feature), which is what
-  // `fss fis fit` fits a system on.
-  bool aov_inputs = false;
+  // [render] fis_aov: what the visibility and distance AOVs hold.
+  //   "system" (default): what the system's own features compute anyway: m / n and the
+  //            occluder distance of each part's one lookup where it reads visibility,
+  //            distance or distance_spread in a rule; otherwise (the smooth systems, whose
+  //            visibility input is a placeholder) the filtered visibility and the distance of
+  //            the blockers its search found, so that no lookup is made for the AOVs alone.
+  //   "paper":  m / n and the occluder distance, whatever the system reads (one more lookup a
+  //            part for the smooth systems);
+  //   "inputs": the system's own first two inputs in axis order (visibility, then its second
+  //            feature), which is what `fss fis fit` fits a system on.
+  enum class Aov { system, paper, inputs } aov = Aov::system;
   // Throws InputError naming the file, line and key for a bad value or a missing file.
   static FuzzyTechniqueOptions read(const Parameters& parameters);
 };
@@ -95,6 +101,10 @@ class FuzzySystem {
   // Number of inputs (2 or 3), and the feature of each axis (indices into fss::features()).
   int dimensions() const;
   const std::vector<std::size_t>& features() const;
+  // Per axis, whether any enabled rule names that input. The output does not depend on an
+  // input no rule names (a placeholder axis, like the `any` visibility of the smooth systems,
+  // which keeps visibility the normalisation's axis), so the renderer need not compute it.
+  std::vector<bool> reads() const;
 
   // Baked table, size^dimensions() entries with axis 0 (visibility) varying fastest, then
   // axis 1, then axis 2; entry (i, j[, k]) = evaluate(i / (size - 1), j / (size - 1)[, ...]).

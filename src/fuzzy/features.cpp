@@ -81,6 +81,10 @@ const std::vector<Feature>& features() {
   float cap = fss_max_kernel_fraction * size.x;  // widest kernel in texels, as pcss
   float angle = 6.2831853 * fss_ign(FSS_NOISE_COORD);
   float seen = 0.0, total = 0.0;
+  // The AOVs where the accumulator is not run (Feature::sets_aov): the blocked share of each
+  // part weighs its blocker's normalised distance (fss_normalised_distance), as the
+  // accumulator weighs its one lookup's.
+  float blocked = 0.0, dist_sum = 0.0;
   for (int i = 0; i < fss_part_count; ++i) {
     FssPart part = fss_parts[i];
     // Each part turns the pattern by the golden angle more, so the parts' tap errors do not
@@ -95,10 +99,12 @@ const std::vector<Feature>& features() {
     // find about the same 0 (less where it reached lit texels past the silhouette).
     if (fss_part_behind(i, P, N)) {
       total += w;
+      blocked += w;  // its blocker is the point's own surface: distance 0
       continue;
     }
     vec2 uv;
     float ref, zr, v = 1.0;
+    float nd = 0.0;  // the normalised distance of the part's blocker, where v < 1
     bool projected = fss_project(i, P, N, uv, ref, zr);
     // Receiver-plane depth bias (Schuler 2006, "Multiple shadow maps for soft shadows",
     // ShaderX5; Isidoro 2006, GDC "Shadow mapping: GPU-based tips and techniques"): each tap
@@ -163,6 +169,7 @@ const std::vector<Feature>& features() {
         v = 1.0;
       } else if (inside && bounds.y < ref - slack) {
         v = 0.0;
+        nd = fss_normalised_distance(i, fss_linear_depth(i, bounds.y), zr);
       } else {
         float zb = 0.0;  // the relevant blocker nearest the receiver (largest linear depth)
         bool found = false;
@@ -264,6 +271,7 @@ const std::vector<Feature>& features() {
           found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
         }
 #endif
+        if (found) nd = fss_normalised_distance(i, zb, zr);
         if (found && cell) {
           // The rectangle the sub-light's shadow of a blocker point spreads over on the
           // receiver: a light offset d moves the lookup by d (zr - zb) / zb at the receiver
@@ -317,9 +325,15 @@ const std::vector<Feature>& features() {
     }
     seen += w * v;
     total += w;
+    blocked += w * (1.0 - v);
+    dist_sum += w * (1.0 - v) * nd;
   }
-  return total > 0.0 ? seen / total : 1.0;)",
-       true, 2 * 64},  // search and filter, at most 64 taps each
+  float sv = total > 0.0 ? seen / total : 1.0;
+  fss_feature_aov_visibility = sv;
+  fss_feature_aov_distance = blocked > 0.0 ? dist_sum / blocked : 1.0;
+  return sv;)",
+       true, 2 * 64,  // search and filter, at most 64 taps each
+       /*accumulator=*/false, /*sets_aov=*/true},
   };
   return registry;
 }
@@ -337,17 +351,23 @@ std::string feature_names() {
   return out;
 }
 
-std::string features_glsl(const std::vector<std::size_t>& used) {
+std::string features_glsl(const std::vector<std::size_t>& used, const std::vector<bool>& computed) {
   static const char* kVec[] = {"float", "float", "vec2", "vec3", "vec4"};
   const auto& all = features();
   std::string out = fmt::format(
       "// Generated from src/fuzzy/features.cpp for the loaded fuzzy system's inputs.\n"
-      "#define FSS_FUZZY_DIMENSIONS {}\n#define FSS_FUZZY_VEC {}\n",
+      "#define FSS_FUZZY_DIMENSIONS {}\n#define FSS_FUZZY_VEC {}\n"
+      "// Set by a feature with sets_aov (its own lookups' m / n and distance).\n"
+      "float fss_feature_aov_visibility = 1.0, fss_feature_aov_distance = 1.0;\n",
       used.size(), used.size() < 5 ? kVec[used.size()] : "float");
   std::string call;
-  for (std::size_t k : used) {
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    const std::size_t k = used[j];
+    const bool compute = computed.empty() || computed.at(j);
     out += fmt::format("float fss_feature_{}(vec3 P, vec3 N, FssAccum a) {{ {} }}\n",
-                       all.at(k).name, all.at(k).glsl);
+                       all.at(k).name,
+                       compute ? all.at(k).glsl
+                               : std::string_view("return 1.0; /* no rule reads it */"));
     call += fmt::format("{}fss_feature_{}(P, N, a)", call.empty() ? "" : ", ", all.at(k).name);
   }
   out += fmt::format(

@@ -276,6 +276,41 @@ const std::vector<std::size_t>& FuzzySystem::features() const {
   return impl_->features;
 }
 
+namespace {
+// Marks in `named` every input variable that a proposition of `e` names.
+void mark_named(const fl::Expression* e, const fl::Engine& engine, std::vector<bool>& named) {
+  if (!e) return;
+  if (e->type() == fl::Expression::Proposition) {
+    const auto* v = static_cast<const fl::Proposition*>(e)->variable;
+    for (std::size_t i = 0; i < engine.numberOfInputVariables(); ++i)
+      if (engine.getInputVariable(i) == v) named[i] = true;
+    return;
+  }
+  const auto* op = static_cast<const fl::Operator*>(e);
+  mark_named(op->left, engine, named);
+  mark_named(op->right, engine, named);
+}
+}  // namespace
+
+std::vector<bool> FuzzySystem::reads() const {
+  std::lock_guard lock(impl_->mutex);
+  const fl::Engine& e = *impl_->engine;
+  std::vector<bool> named(e.numberOfInputVariables(), false);
+  for (std::size_t b = 0; b < e.numberOfRuleBlocks(); ++b) {
+    const fl::RuleBlock* block = e.getRuleBlock(b);
+    if (!block->isEnabled()) continue;
+    for (std::size_t r = 0; r < block->numberOfRules(); ++r) {
+      const fl::Rule* rule = block->getRule(r);
+      // An unloaded rule's variables are unknown: count every input as read.
+      if (!rule->isLoaded() || !rule->getAntecedent()->isLoaded()) return std::vector<bool>(impl_->inputs.size(), true);
+      mark_named(rule->getAntecedent()->getExpression(), e, named);
+    }
+  }
+  std::vector<bool> out;
+  for (std::size_t k : impl_->inputs) out.push_back(named[k]);
+  return out;
+}
+
 const std::string& FuzzySystem::source() const {
   return impl_->source;
 }

@@ -42,14 +42,31 @@ class Fuzzy final : public Technique {
           "limit {} (at most {} per side for {} inputs)", size_, dims, size_, dims,
           FuzzyTechniqueOptions::kMaxTableEntries,
           static_cast<int>(std::floor(std::pow(double(FuzzyTechniqueOptions::kMaxTableEntries), 1.0 / dims) + 1e-9)), dims));
-    glsl_ = features_glsl(fis.features());
-    if (options_.aov_inputs) glsl_ += "#define FSS_FUZZY_AOV_INPUTS 1\n";
+    // Only the features some rule reads are computed, and the per-part accumulator (a lookup
+    // a part) only where one of those reads it or the AOVs must hold m / n: the smooth systems
+    // read smooth_visibility alone (their visibility is the normalisation's placeholder axis),
+    // and the accumulator's 16 lookups took 10-15% of the default's main pass (16 parts,
+    // 1280x720 meshes, paired runs: Elephant 267-274 -> 232-236 ms, Boboboy 443-449 -> 391-400).
+    // With fis_aov = "inputs" every input is computed: the fit reads them.
+    const bool inputs = options_.aov == FuzzyTechniqueOptions::Aov::inputs;
+    std::vector<bool> computed = inputs ? std::vector<bool>(fis.features().size(), true) : fis.reads();
+    bool accumulate = inputs || options_.aov == FuzzyTechniqueOptions::Aov::paper;
+    bool aov_source = false;
     bool reads_bounds = false;
     extra_lookups_ = 0;
-    for (std::size_t f : fis.features()) {
-      reads_bounds = reads_bounds || features()[f].depth_bounds;
-      extra_lookups_ += features()[f].extra_lookups_per_part;
+    for (std::size_t j = 0; j < fis.features().size(); ++j) {
+      if (!computed[j]) continue;
+      const Feature& f = features()[fis.features()[j]];
+      accumulate = accumulate || f.accumulator;
+      aov_source = aov_source || f.sets_aov;
+      reads_bounds = reads_bounds || f.depth_bounds;
+      extra_lookups_ += f.extra_lookups_per_part;
     }
+    // A system whose rules read nothing that sets the AOVs still gets them from the loop.
+    accumulate_ = accumulate || !aov_source;
+    glsl_ = features_glsl(fis.features(), computed);
+    if (accumulate_) glsl_ += "#define FSS_FUZZY_ACCUM 1\n";
+    if (inputs) glsl_ += "#define FSS_FUZZY_AOV_INPUTS 1\n";
     depth_bounds_ = reads_bounds && options_.use_depth_bounds();
     // Before the features' code, which compiles the pyramid's lookups only with it.
     if (depth_bounds_) glsl_ = "#define FSS_DEPTH_BOUNDS 1\n" + glsl_;
@@ -68,7 +85,7 @@ class Fuzzy final : public Technique {
     gl::set_filter_clamped(t, GL_NEAREST, GL_NEAREST);
   }
   bool needs_depth_bounds() const override { return depth_bounds_; }
-  int lookups_per_point(int parts) const override { return (1 + extra_lookups_) * parts; }
+  int lookups_per_point(int parts) const override { return ((accumulate_ ? 1 : 0) + extra_lookups_) * parts; }
   // With fewer than 8 parts the smooth features take 20 search and 48 filter taps a part
   // (features.cpp), whose per-pixel noise leaves too few pixels to interpolate: in paired
   // runs the half-resolution receiver made fuzzy:4's main pass 1.1x longer at 320x240
@@ -101,6 +118,7 @@ class Fuzzy final : public Technique {
   int size_ = 0;
   bool depth_bounds_ = false;
   int extra_lookups_ = 0;  // its features' lookups per part beyond the accumulator's
+  bool accumulate_ = true;  // the per-part accumulator runs (FSS_FUZZY_ACCUM)
 };
 }  // namespace
 std::unique_ptr<Technique> make_fuzzy_technique(const Parameters& p) { return std::make_unique<Fuzzy>(p); }
@@ -157,9 +175,10 @@ FuzzyTechniqueOptions FuzzyTechniqueOptions::read(const Parameters& p) {
   }
   if (p.has("fis_aov")) {
     const std::string v = p.string("fis_aov");
-    if (v != "paper" && v != "inputs")
-      p.fail("fis_aov", fmt::format("expected \"paper\" or \"inputs\", got \"{}\"", v));
-    o.aov_inputs = v == "inputs";
+    if (v == "system") o.aov = Aov::system;
+    else if (v == "paper") o.aov = Aov::paper;
+    else if (v == "inputs") o.aov = Aov::inputs;
+    else p.fail("fis_aov", fmt::format("expected \"system\", \"paper\" or \"inputs\", got \"{}\"", v));
   }
   o.table_size_set = p.has("fis_table_size");
   o.table_size = p.integer("fis_table_size", o.table_size, 1, 4096, "a positive integer <= 4096");

@@ -43,10 +43,21 @@ float fss_fuzzy_lookup(FSS_FUZZY_VEC x) {
 }
 
 void fss_technique(vec3 P, vec3 N, out float shadow, out float visibility, out float distance) {
+#ifdef FSS_FUZZY_ACCUM
   FssAccum a = fss_accum_parts(P, N);
-  fss_accum_end(a, visibility, distance);  // the AOVs stay visibility and distance
+#else
+  // No feature the rules read needs the per-part accumulator (techniques/fuzzy.cpp): its
+  // lookups are left out, and the AOVs come from the feature that made its own.
+  FssAccum a = fss_accum_begin();
+#endif
   FSS_FUZZY_VEC x = fss_fuzzy_features(P, N, a);
   shadow = fss_fuzzy_lookup(x);
+#ifdef FSS_FUZZY_ACCUM
+  fss_accum_end(a, visibility, distance);  // the AOVs: m / n and the occluder distance
+#else
+  visibility = fss_feature_aov_visibility;
+  distance = fss_feature_aov_distance;
+#endif
 #ifdef FSS_FUZZY_AOV_INPUTS
   // For fitting (fis_aov = "inputs"): the system's first two inputs, in axis order.
   visibility = x[0];
