@@ -1,5 +1,5 @@
 // The deferred object pass (render.deferred_objects; docs/rendering.md, "The deferred object
-// pass"): with the maps fresh and a technique of more than four lookups a part, the objects'
+// pass"): with the maps fresh and a technique of more than 8 lookups a point, the objects'
 // surfaces go into a G-buffer and each object pixel runs the technique once. The picture is
 // the forward pass's to the byte, in render() and in draw() into a caller's framebuffer,
 // wherever an object is half under the receiver, mirrored, or an open mesh shows its inside.
@@ -67,12 +67,20 @@ TEST(Deferred, SamePictureAsTheForwardPass) {
   }
 }
 
-// Where it does not run: a technique of a lookup or so a part (its passes cost more than
-// they spare), a frame whose maps are reused (it reads caches, no technique), multisampling.
+// Where it does not run: a technique of 8 lookups a point or fewer (its passes cost more
+// than they spare), a frame whose maps are reused (it reads caches, no technique),
+// multisampling. `sampled` with 16 parts takes 16 lookups a point, and runs it.
 TEST(Deferred, OnlyForDearTechniquesWithFreshMapsAndOneSample) {
   test::gl_context();
+  for (int parts : {4, 16}) {
+    Scene s = deferred_scene("sampled", true);
+    s.render.parts = parts;
+    Renderer r(s);
+    r.render();
+    EXPECT_EQ(r.stats().deferred_objects, parts == 16) << parts << " parts";
+  }
   {
-    Renderer r(deferred_scene("sampled", true));
+    Renderer r(deferred_scene("hard", true));
     r.render();
     EXPECT_FALSE(r.stats().deferred_objects);
   }

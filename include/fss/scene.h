@@ -60,14 +60,13 @@ struct RenderOptions {
   // that meet the view frustum and, on a closed mesh, are not all turned away from the eye
   // (docs/rendering.md, "Clusters"). The picture is the same; false draws every triangle.
   bool cluster_culling = true;
-  // While the maps are fresh, the objects are shaded deferred: their triangles write only
-  // their surface (position, normal, albedo) once, and a pass over the picture runs the
-  // technique once per object pixel, where drawing the triangles runs it over a block of
-  // pixels for each one that covers any (docs/rendering.md, "The deferred object pass").
-  // The picture is the same. Off by default: on llvmpipe the main pass of the default fuzzy
-  // halves on dense meshes, but the next frame's shadow pass takes about twice as long, for a
-  // cause not found, so only the million-triangle models' frames gain.
-  bool deferred_objects = false;
+  // While the maps are fresh and the technique takes more than 8 lookups a point, the objects
+  // are shaded deferred: their triangles write only their surface (position, normal, albedo)
+  // once, and a pass over the picture runs the technique once per object pixel, where drawing
+  // the triangles runs it over a block of pixels for each one that covers any
+  // (docs/rendering.md, "The deferred object pass"). The picture is the same; false keeps the
+  // forward pass.
+  bool deferred_objects = true;
   // "bilinear": 2x2 hardware comparison filtering, m becomes fractional at texel edges;
   // "nearest": one comparison per part, m is an integer count.
   std::string shadow_filter = "bilinear";

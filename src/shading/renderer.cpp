@@ -735,16 +735,19 @@ struct Renderer::Impl {
 
   // Whether this frame shades the objects deferred (draw_gbuffer, draw_deferred_objects): while
   // the maps are fresh (the reused frames read caches, no technique), for a technique of more
-  // than four lookups a part, into a single-sample target (a G-buffer texel is one pixel, not
-  // one sample), when render.deferred_objects asks for it (off by default: on llvmpipe the
-  // frame after a deferred one draws its shadow maps about twice as slowly, for a cause not
-  // found, which costs the Elephant's frame more than its main pass gains; docs/rendering.md).
-  // Its passes cost a cheap technique more than they spare: paired runs at 1280x720, 16
-  // parts, maps re-rendered: the Elephant's `hard` 32-36 -> 55-57 ms and `sampled` 182-206 ->
-  // 231-243.
+  // than 8 lookups a point, into a single-sample target (a G-buffer texel is one pixel, not one
+  // sample), unless render.deferred_objects is off. A forward pass runs the technique over
+  // every small triangle's whole block of pixels (a 2x2 quad on a GPU, larger on llvmpipe);
+  // this runs it once a pixel. Paired runs at 1280x720, maps re-rendered, on llvmpipe
+  // (docs/rendering.md, "The deferred object pass"): fuzzy:16 Elephant 329-340 -> 275-292 ms,
+  // Boboboy 488-513 -> 317-332; sampled:64 Elephant 589-608 -> 552-565, Boboboy 726-746 ->
+  // 603-607; sampled:16 neutral on the Elephant (169-185 against 168-176), Boboboy 236-248 ->
+  // 211-216. For `hard` (one lookup) its passes cost more than they spare: Elephant 29-30 ->
+  // 38-41 ms.
+  static constexpr int kDeferredFromLookups = 8;
   bool deferred_objects(GLuint target, bool offscreen, bool surface_cached, bool use_history) const {
     if (!scene.render.deferred_objects || objects.empty() || surface_cached || use_history) return false;
-    if (technique->lookups_per_point(maps->count()) <= 4 * maps->count()) return false;
+    if (technique->lookups_per_point(maps->count()) <= kDeferredFromLookups) return false;
     if (offscreen) return !ms_fbo;
     GLint samples = 0;
     glGetNamedFramebufferParameteriv(target, GL_SAMPLES, &samples);
