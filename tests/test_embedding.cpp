@@ -177,5 +177,77 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
   glDeleteVertexArrays(1, &vao);
 }
 
+// A caller's scissor clips what draw() writes into the caller's framebuffer and nothing of
+// fss's own passes: inside the box the pixels are those of a draw without it (the shadow maps,
+// the half-resolution receiver's samples and the deferred G-buffer drawn whole), outside it the
+// caller's pixels stay, and the scissor is the caller's again after. Every technique path
+// that draws into a texture of its own: the default fuzzy (deferred, half-resolution
+// receiver) and `hard` (forward).
+TEST(Embedding, CallersScissorClipsOnlyItsFramebuffer) {
+  test::gl_context();
+  const int size = 64;
+  for (const char* technique : {"fuzzy", "hard"}) {
+    Scene s = test::sphere_over_plane(size, 0.5f, 0.25f, 0.8f, 16, technique);
+    s.camera.projection = Camera::Projection::Perspective;
+    s.camera.position = {1.5f, 1.5f, 1.5f};
+    s.camera.target = {0.0f, 0.3f, 0.0f};
+    s.camera.up = {0.0f, 1.0f, 0.0f};
+    std::vector<std::uint8_t> pixels[2];
+    for (int k = 0; k < 2; ++k) {
+      CallerTarget t(size, size);
+      const float caller_colour[4] = {0.25f, 0.5f, 0.75f, 1.0f};
+      glClearNamedFramebufferfv(t.fbo, GL_COLOR, 0, caller_colour);
+      glBindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+      if (k == 1) {
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(8, 12, 30, 40);
+      }
+      Renderer r(s);
+      r.draw(t.fbo, size, size, true);
+      if (k == 1) {
+        EXPECT_TRUE(glIsEnabled(GL_SCISSOR_TEST)) << technique;
+        GLint box[4] = {0, 0, 0, 0};
+        glGetIntegerv(GL_SCISSOR_BOX, box);
+        EXPECT_EQ(box[0], 8);
+        EXPECT_EQ(box[1], 12);
+        EXPECT_EQ(box[2], 30);
+        EXPECT_EQ(box[3], 40);
+        EXPECT_TRUE(r.stats().deferred_objects == (std::string(technique) == "fuzzy")) << technique;
+        glDisable(GL_SCISSOR_TEST);
+      }
+      pixels[k].resize(static_cast<std::size_t>(size) * size * 4);
+      glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      glGetTextureImage(t.color, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(pixels[k].size()),
+                        pixels[k].data());
+    }
+    // The caller's clear colour in its target's bytes (sRGB-encoded), read from a pixel the
+    // box leaves out.
+    const std::uint8_t* outside = &pixels[1][0];
+    int inside_differ = 0, outside_kept = 0, outside_count = 0, drawn = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const std::size_t i = 4 * (static_cast<std::size_t>(y) * size + x);
+        const bool in = x >= 8 && x < 38 && y >= 12 && y < 52;
+        bool same = true, caller = true;
+        for (int c = 0; c < 3; ++c) {
+          same = same && pixels[0][i + c] == pixels[1][i + c];
+          caller = caller && pixels[1][i + c] == outside[c];
+        }
+        if (in) {
+          inside_differ += !same;
+          drawn += !caller;
+        } else {
+          ++outside_count;
+          outside_kept += caller;
+        }
+      }
+    EXPECT_EQ(inside_differ, 0) << technique;
+    EXPECT_EQ(outside_kept, outside_count) << technique;
+    EXPECT_GT(drawn, 200) << technique;  // the box holds the sphere and its shadow
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
+}
+
 }  // namespace
 }  // namespace fss

@@ -110,6 +110,24 @@ int receiver_cache_max_side(int map_size, int width, int height) {
 
 // Saves and restores the GL state that draw() changes, so that the library behaves inside a
 // caller's context.
+// The scissor test and box: a caller's (draw() into its framebuffer) clips only the passes
+// into that framebuffer, never fss's own (the shadow maps, caches, G-buffer), which would
+// otherwise be drawn in part and shade the whole picture wrongly.
+struct ScissorState {
+  GLboolean enabled = GL_FALSE;
+  GLint box[4] = {0, 0, 0, 0};
+  static ScissorState current() {
+    ScissorState s;
+    s.enabled = glIsEnabled(GL_SCISSOR_TEST);
+    glGetIntegerv(GL_SCISSOR_BOX, s.box);
+    return s;
+  }
+  void apply() const {
+    glScissor(box[0], box[1], box[2], box[3]);
+    enabled ? glEnable(GL_SCISSOR_TEST) : glDisable(GL_SCISSOR_TEST);
+  }
+};
+
 struct StateGuard {
   // fss's units: the maps, the depth bounds, the technique's first (Technique::bind: the
   // fuzzy table, 2D or 3D), the base colour, the receiver cache and the deferred object
@@ -132,6 +150,7 @@ struct StateGuard {
   GLfloat offset_factor = 0.0f, offset_units = 0.0f;
   GLboolean depth = 0, blend = 0, cull = 0, srgb = 0, depth_mask = 1, offset_fill = 0;
   GLboolean color_mask[4] = {1, 1, 1, 1};
+  ScissorState scissor = ScissorState::current();
   StateGuard() {
     glGetBooleanv(GL_COLOR_WRITEMASK, color_mask);
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fbo);
@@ -209,6 +228,7 @@ struct StateGuard {
     cull ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
     srgb ? glEnable(GL_FRAMEBUFFER_SRGB) : glDisable(GL_FRAMEBUFFER_SRGB);
     offset_fill ? glEnable(GL_POLYGON_OFFSET_FILL) : glDisable(GL_POLYGON_OFFSET_FILL);
+    scissor.apply();
   }
 };
 
@@ -262,6 +282,8 @@ struct Renderer::Impl {
   // The shaded objects (colour and AOVs, floats) before they go into the target.
   gl::Texture shaded_color, shaded_aov;
   int gbuffer_w = 0, gbuffer_h = 0;
+  // The scissor the frame's target passes use: the caller's in draw() (passes()).
+  ScissorState target_scissor;
   // The receiver with the shadow history (shadow_history.glsl), compiled when first needed: a
   // receiver without its texture cache (a depth receiver). The plain one declares no images
   // nor counters: with them llvmpipe took 1.26x longer over a reused fuzzy frame (Elephant 106
@@ -799,6 +821,7 @@ struct Renderer::Impl {
   // depth into `target`, so that the receiver runs its technique only where it is seen.
   void draw_gbuffer(GLuint target, int w, int h, const glm::mat4& vp, bool offscreen) {
     ensure_gbuffer(w, h);
+    glDisable(GL_SCISSOR_TEST);  // the G-buffer is fss's own: whole
     const GLuint gp = pass_variant(object_gbuffer_program, "object", "GBUFFER");
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, gbuffer_fbo.get());
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
@@ -850,6 +873,7 @@ struct Renderer::Impl {
     glDepthMask(GL_TRUE);
     // The objects' depth into the target.
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
+    target_scissor.apply();
     use_gbuffer_program(gbuffer_depth_program, "src/shading/gbuffer_depth.frag", 4);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -968,11 +992,7 @@ struct Renderer::Impl {
     glViewport(0, 0, cw, ch);
     // No sample (receiver_coarse.frag) wherever the pass does not run: it runs only over the
     // window rectangle that the receiver's part where shadows fall projects to.
-    // The caller's scissor (draw() into its framebuffer) is put back after.
-    GLint caller_box[4];
-    glGetIntegerv(GL_SCISSOR_BOX, caller_box);
-    const bool caller_scissor = glIsEnabled(GL_SCISSOR_TEST);
-    glDisable(GL_SCISSOR_TEST);
+    // The scissor is off here (passes()); draw_coarse sets its own box.
     // The clear and the draw write every channel whatever mask a caller left (the guard puts
     // it back).
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
@@ -980,8 +1000,6 @@ struct Renderer::Impl {
     glClearNamedFramebufferfv(coarse_fbo.get(), GL_COLOR, 0, none);
     const glm::ivec4 box = coarse_box(cw, ch, vp);
     if (box.z > box.x && box.w > box.y) draw_coarse(w, h, vp, box);
-    glScissor(caller_box[0], caller_box[1], caller_box[2], caller_box[3]);
-    if (caller_scissor) glEnable(GL_SCISSOR_TEST);
   }
 
   void draw_coarse(int w, int h, const glm::mat4& vp, const glm::ivec4& box) {
@@ -1064,6 +1082,11 @@ struct Renderer::Impl {
 
   // The passes; `offscreen` also writes the AOV attachment and copies the photo exactly.
   void passes(GLuint target, int w, int h, bool background, bool offscreen) {
+    // fss's own passes run unclipped; a caller's scissor (draw() into its framebuffer; render()
+    // writes a whole Frame) is put back for the passes into that framebuffer (below, and
+    // draw_gbuffer) and by the StateGuard after.
+    target_scissor = offscreen ? ScissorState{} : ScissorState::current();
+    glDisable(GL_SCISSOR_TEST);
     const bool fresh_maps = shadows_dirty;
     if (shadows_dirty) {
       shadow_timer.begin();
@@ -1133,6 +1156,7 @@ struct Renderer::Impl {
       glEnable(GL_FRAMEBUFFER_SRGB);
     }
     glViewport(0, 0, w, h);
+    target_scissor.apply();  // from here on the passes draw into the target
     // Whatever colour mask a caller left (draw(); the guard puts it back): the background
     // and the passes below write colour, and alpha only offscreen.
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, offscreen ? GL_TRUE : GL_FALSE);
