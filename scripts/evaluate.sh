@@ -43,5 +43,7 @@ done
 "$FSS" eval $ANALYTIC_TRAIN $ANALYTIC_HELD -o "$OUT-analytic" --frames 7 --reference-noise \
   --techniques hard,pcss,sampled:4,sampled:16,sampled:64,fuzzy:4,fuzzy:16,fuzzy:4@paper,fuzzy:16@paper,fuzzy:16@fis/fitted.fll
 
+# The analytic scene where one blocker search for the whole light fails, for the docs.
+cp "$OUT-analytic/analytic_overlap-quality-time.png" docs/img/eval-analytic_overlap-quality-time.png
 scripts/update-evaluation-doc.sh
 echo "results: $OUT/results.md, $OUT/fit.txt, $OUT-analytic/results.md, docs/evaluation.md"
