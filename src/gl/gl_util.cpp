@@ -252,13 +252,7 @@ Framebuffer make_framebuffer(std::initializer_list<GLuint> colors, GLuint depth,
 }
 
 Framebuffer make_color_framebuffer(GLuint texture, const char* what, int w, int h) {
-  GLuint id;
-  glCreateFramebuffers(1, &id);
-  Framebuffer f(id);
-  glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, texture, 0);
-  if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw RuntimeError(fmt::format("{} framebuffer ({} x {}) is incomplete", what, w, h));
-  return f;
+  return make_framebuffer({texture}, 0, what, w, h);
 }
 
 }  // namespace fss::gl

@@ -108,8 +108,6 @@ int receiver_cache_max_side(int map_size, int width, int height) {
   return std::clamp(std::min(2 * map_size, 2 * std::max(width, height)), 16, 4096);
 }
 
-// Saves and restores the GL state that draw() changes, so that the library behaves inside a
-// caller's context.
 // The scissor test and box: a caller's (draw() into its framebuffer) clips only the passes
 // into that framebuffer, never fss's own (the shadow maps, caches, G-buffer), which would
 // otherwise be drawn in part and shade the whole picture wrongly.
@@ -128,6 +126,8 @@ struct ScissorState {
   }
 };
 
+// Saves and restores the GL state that draw() changes, so that the library behaves inside a
+// caller's context.
 struct StateGuard {
   // fss's units: the maps, the depth bounds, the technique's first (Technique::bind: the
   // fuzzy table, 2D or 3D), the base colour, the receiver cache and the deferred object
@@ -348,15 +348,8 @@ struct Renderer::Impl {
     make(ms_color, GL_SRGB8_ALPHA8);
     make(ms_aov, GL_RGBA32F);
     make(ms_depth, GL_DEPTH_COMPONENT32F);
-    glCreateFramebuffers(1, &id);
-    ms_fbo = gl::Framebuffer(id);
-    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, ms_color.get(), 0);
-    glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT1, ms_aov.get(), 0);
-    glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, ms_depth.get(), 0);
-    const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    glNamedFramebufferDrawBuffers(id, 2, bufs);
-    if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw RuntimeError(fmt::format("multisampled framebuffer ({} samples) is incomplete", samples));
+    ms_fbo = gl::make_framebuffer({ms_color.get(), ms_aov.get()}, ms_depth.get(),
+                                  fmt::format("multisampled ({} samples)", samples).c_str(), w, h);
     glCreateFramebuffers(1, &id);
     photo_fbo = gl::Framebuffer(id);
     glNamedFramebufferTexture(id, GL_COLOR_ATTACHMENT0, photo.get(), 0);
