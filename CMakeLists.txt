@@ -49,6 +49,7 @@ find_package(PkgConfig REQUIRED)
 # Core dependencies (also listed in cmake/fssConfig.cmake.in for consumers).
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
+pkg_check_modules(QHULL REQUIRED IMPORTED_TARGET qhull_r)
 find_package(tomlplusplus REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(glm REQUIRED)
@@ -112,7 +113,7 @@ target_link_libraries(fss_core
   PUBLIC glm::glm
   PRIVATE PkgConfig::EPOXY PkgConfig::FUZZYLITE tomlplusplus::tomlplusplus OpenGL::EGL
           assimp::assimp TBB::tbb spdlog::spdlog fmt::fmt Threads::Threads JPEG::JPEG PNG::PNG
-          meshoptimizer::meshoptimizer)
+          meshoptimizer::meshoptimizer PkgConfig::QHULL)
 
 fss_add_library(fss_outputs outputs DIRS outputs)
 target_link_libraries(fss_outputs PUBLIC fss_core PRIVATE opencv_core opencv_imgcodecs fmt::fmt)

@@ -15,6 +15,8 @@ pkgs=(
   libfuzzylite-dev libassimp-dev libstb-dev libjpeg-dev libpng-dev libopencv-dev libopencv-contrib-dev
   # reference renderer, parallelism, simplification, fitting
   libembree-dev libtbb-dev libmeshoptimizer-dev libnlopt-cxx-dev
+  # convex hulls of the casters (the parts' frusta and the receiver's shadow region)
+  libqhull-dev
   # scene files, command line, logging, tests, benchmarks
   libtomlplusplus-dev libcli11-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   # plots

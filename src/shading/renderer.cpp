@@ -25,6 +25,7 @@
 #include "shading/shadow_history.h"
 #include "shading/surface_cache.h"
 #include "shadowmaps/caster_lod.h"
+#include "shadowmaps/caster_hull.h"
 #include "shadowmaps/shadow_maps.h"
 #include "shadowmaps/shadow_region.h"
 #include "techniques/technique.h"
@@ -613,13 +614,26 @@ struct Renderer::Impl {
     shadows_dirty = true;
   }
 
-  // What every part's frustum is fitted to: the casters' vertices where their motions put them.
+  // Per item, its vertices on its convex hull (shadowmaps/caster_hull.h), found once: a
+  // motion is affine, so the moved hull's vertices are the moved mesh's hull's.
+  std::vector<std::vector<std::uint32_t>> caster_hull;
+
+  // What every part's frustum is fitted to: the casters' hull vertices where their motions put
+  // them. The frusta, the bounding sphere and the shadow region are extremes of these points,
+  // the same over the hull's vertices as over every vertex.
   void update_caster_bounds() {
     caster_bounds.points.clear();
+    if (caster_hull.size() != geometry.items.size()) {
+      caster_hull.assign(geometry.items.size(), {});
+      for (std::size_t i = 0; i < geometry.items.size(); ++i)
+        if (geometry.items[i].cast_shadows)
+          caster_hull[i] = convex_hull_vertices(geometry.items[i].mesh.positions);
+    }
     for (std::size_t i = 0; i < geometry.items.size(); ++i) {
       if (!geometry.items[i].cast_shadows) continue;
-      for (const glm::vec3& p : geometry.items[i].mesh.positions)
-        caster_bounds.points.emplace_back(motion[i] * glm::vec4(p, 1.0f));
+      const std::vector<glm::vec3>& positions = geometry.items[i].mesh.positions;
+      for (const std::uint32_t k : caster_hull[i])
+        caster_bounds.points.emplace_back(motion[i] * glm::vec4(positions[k], 1.0f));
     }
     const std::vector<glm::vec3>* all[1] = {&caster_bounds.points};
     bounding_sphere(all, caster_bounds.center, caster_bounds.radius);

@@ -33,7 +33,9 @@ struct PartGpu {
 struct CasterBounds {
   glm::vec3 center{0.0f};
   float radius = 0.0f;
-  std::vector<glm::vec3> points;  // every caster vertex; empty = the sphere alone
+  // The caster vertices that can be extremes: those on their convex hull (caster_hull.h), or
+  // every one; empty = the sphere alone.
+  std::vector<glm::vec3> points;
 };
 
 // Fits the shadow camera of `part` for a size x size map: a square frustum around the casters'
