@@ -414,7 +414,11 @@ struct Renderer::Impl {
 
   // The shared GLSL, the technique's and then `main`: every stage that runs the technique.
   // `history`: the stage keeps the technique's answers between frames (shadow_history.glsl).
-  std::vector<gl::ShaderSource> with_technique(const char* main, bool history = false) const {
+  // `plane`: a pass over the plane receiver, which reads its rectangle and shadow region.
+  enum class Stage { plain, history, plane, plane_history };
+  std::vector<gl::ShaderSource> with_technique(const char* main, Stage stage = Stage::plain) const {
+    const bool history = stage == Stage::history || stage == Stage::plane_history;
+    const bool plane = stage == Stage::plane || stage == Stage::plane_history;
     std::vector<gl::ShaderSource> files = {
         "src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl",
         {"the techniques' widest kernel (techniques/technique.h)",
@@ -429,9 +433,7 @@ struct Renderer::Impl {
     for (auto& f : technique->shader_files()) files.push_back(f);
     if (history) files.push_back("src/shading/shadow_history.glsl");
     // The plane receiver's passes share its rectangle and region (set_plane_uniforms).
-    const std::string_view m(main);
-    if (m == "src/shading/receiver.frag" || m == "src/shading/receiver_coarse.frag")
-      files.push_back("src/shading/receiver_plane.glsl");
+    if (plane) files.push_back("src/shading/receiver_plane.glsl");
     files.push_back(main);
     return files;
   }
@@ -442,7 +444,7 @@ struct Renderer::Impl {
     // technique uses it, which the programs are rebuilt for when it changes.
     receiver_program = gl::make_program(
         {{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag")}},
+         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag", Stage::plane)}},
         std::string(kReceiverDefines) + (coarse_receiver() ? "#define FSS_RECEIVER_COARSE 1\n" : ""));
     receiver_history_program = gl::Program();
     receiver_cached_program = gl::Program();
@@ -476,8 +478,11 @@ struct Renderer::Impl {
       for (char& c : define) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
       const std::string frag = "src/shading/" + pass + ".frag";
       const bool history = std::string_view(what) == "HISTORY";
+      const bool plane = pass == "receiver";
+      const Stage stage = plane ? (history ? Stage::plane_history : Stage::plane)
+                                : (history ? Stage::history : Stage::plain);
       program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-                                  {GL_FRAGMENT_SHADER, with_technique(frag.c_str(), history)}},
+                                  {GL_FRAGMENT_SHADER, with_technique(frag.c_str(), stage)}},
                                  fmt::format("#define FSS_{}_{} 1\n{}", define, what, extra) +
                                      (pass == "object" ? object_defines() : kReceiverDefines));
     }
@@ -985,7 +990,7 @@ struct Renderer::Impl {
     if (!coarse_program)
       coarse_program = gl::make_program(
           {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
-           {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_coarse.frag")}},
+           {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_coarse.frag", Stage::plane)}},
           kReceiverDefines);
     const int cw = (w + 1) / 2, ch = (h + 1) / 2;
     if (!coarse_tex || cw != coarse_w || ch != coarse_h) {
