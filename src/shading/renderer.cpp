@@ -233,6 +233,12 @@ struct StateGuard {
   }
 };
 
+// What a stage that runs the technique needs besides it (Renderer::Impl::with_technique).
+struct Stage {
+  bool history = false;  // it keeps the technique's answers between frames
+  bool plane = false;    // it is a pass over the plane receiver
+};
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -412,13 +418,10 @@ struct Renderer::Impl {
     glTextureSubImage2D(photo.get(), 0, 0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
   }
 
-  // The shared GLSL, the technique's and then `main`: every stage that runs the technique.
-  // `history`: the stage keeps the technique's answers between frames (shadow_history.glsl).
-  // `plane`: a pass over the plane receiver, which reads its rectangle and shadow region.
-  enum class Stage { plain, history, plane, plane_history };
-  std::vector<gl::ShaderSource> with_technique(const char* main, Stage stage = Stage::plain) const {
-    const bool history = stage == Stage::history || stage == Stage::plane_history;
-    const bool plane = stage == Stage::plane || stage == Stage::plane_history;
+  // The shared GLSL, the technique's and then `main`: every stage that runs the technique,
+  // with shadow_history.glsl for a history stage and receiver_plane.glsl (the plane
+  // receiver's rectangle and shadow region) for a plane one.
+  std::vector<gl::ShaderSource> with_technique(const char* main, Stage stage = {}) const {
     std::vector<gl::ShaderSource> files = {
         "src/shadowmaps/parts.glsl", "src/visibility/visibility.glsl",
         {"the techniques' widest kernel (techniques/technique.h)",
@@ -431,9 +434,9 @@ struct Renderer::Impl {
     if (std::string g = technique->generated_glsl(); !g.empty())
       files.emplace_back(technique->name() + " technique's generated GLSL", std::move(g));
     for (auto& f : technique->shader_files()) files.push_back(f);
-    if (history) files.push_back("src/shading/shadow_history.glsl");
+    if (stage.history) files.push_back("src/shading/shadow_history.glsl");
     // The plane receiver's passes share its rectangle and region (set_plane_uniforms).
-    if (plane) files.push_back("src/shading/receiver_plane.glsl");
+    if (stage.plane) files.push_back("src/shading/receiver_plane.glsl");
     files.push_back(main);
     return files;
   }
@@ -444,7 +447,7 @@ struct Renderer::Impl {
     // technique uses it, which the programs are rebuilt for when it changes.
     receiver_program = gl::make_program(
         {{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
-         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag", Stage::plane)}},
+         {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag", {.plane = true})}},
         std::string(kReceiverDefines) + (coarse_receiver() ? "#define FSS_RECEIVER_COARSE 1\n" : ""));
     receiver_history_program = gl::Program();
     receiver_cached_program = gl::Program();
@@ -477,10 +480,7 @@ struct Renderer::Impl {
       std::string define = pass;
       for (char& c : define) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
       const std::string frag = "src/shading/" + pass + ".frag";
-      const bool history = std::string_view(what) == "HISTORY";
-      const bool plane = pass == "receiver";
-      const Stage stage = plane ? (history ? Stage::plane_history : Stage::plane)
-                                : (history ? Stage::history : Stage::plain);
+      const Stage stage{.history = std::string_view(what) == "HISTORY", .plane = pass == "receiver"};
       program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                   {GL_FRAGMENT_SHADER, with_technique(frag.c_str(), stage)}},
                                  fmt::format("#define FSS_{}_{} 1\n{}", define, what, extra) +
@@ -990,7 +990,7 @@ struct Renderer::Impl {
     if (!coarse_program)
       coarse_program = gl::make_program(
           {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
-           {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_coarse.frag", Stage::plane)}},
+           {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_coarse.frag", {.plane = true})}},
           kReceiverDefines);
     const int cw = (w + 1) / 2, ch = (h + 1) / 2;
     if (!coarse_tex || cw != coarse_w || ch != coarse_h) {
