@@ -28,17 +28,24 @@ std::vector<std::uint32_t> convex_hull_vertices(std::span<const glm::vec3> point
   qhT qh_storage;
   qhT* qh = &qh_storage;
   qh_zero(qh, sink);
-  char options[] = "qhull";  // the default: merged facets, whose vertices are input points
+  // "Qc": the points within roundoff of a facet are kept with it (coplanar points), not
+  // dropped as inside. One of them may be an extreme by less than that roundoff; taking them
+  // as well makes every extreme exactly the one over all the points.
+  char options[] = "qhull Qc";
   const int exitcode = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(),
                                     False, options, nullptr, sink);
   std::vector<std::uint32_t> hull;
   if (exitcode == 0) {
-    vertexT* vertex;
-    FORALLvertices {
-      const int id = qh_pointid(qh, vertex->point);
+    auto keep = [&](pointT* point) {
+      const int id = qh_pointid(qh, point);
       if (id >= 0 && static_cast<std::size_t>(id) < points.size())
         hull.push_back(static_cast<std::uint32_t>(id));
-    }
+    };
+    vertexT* vertex;
+    FORALLvertices keep(vertex->point);
+    facetT* facet;
+    pointT *point, **pointp;
+    FORALLfacets FOREACHpoint_(facet->coplanarset) keep(point);
   }
   qh_freeqhull(qh, !qh_ALL);
   int curlong = 0, totlong = 0;
