@@ -5,7 +5,7 @@
 // linear-fractional one (a central projection's bounds) or of a convex one (distance from a
 // centre), and every such maximum over a point set is reached at a vertex of its hull. So
 // the hull's vertices give the same frusta as all the points, at a fraction of the work: the
-// bench's Boboboy keeps 6,870 of its 628,874 vertices, the Elephant 1,042 of 19,641
+// bench's Boboboy keeps 7,195 of its 628,874 vertices, the Elephant 1,042 of 19,641
 // (docs/rendering.md, "The casters' convex hull").
 #include <cstdint>
 #include <span>
