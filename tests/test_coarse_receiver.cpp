@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "fss/renderer.h"
 #include "test_util.h"
@@ -37,8 +38,12 @@ fss::Scene penumbra_scene(const std::string& technique, bool coarse) {
 // umbra with the same answer all around.
 TEST(CoarseReceiver, AgreesWithThePerPixelTechniqueAndKeepsTheEnds) {
   fss::test::gl_context();
-  for (const char* technique : {"fuzzy", "sampled"}) {
-    fss::Renderer on(penumbra_scene(technique, true)), off(penumbra_scene(technique, false));
+  for (const char* technique : {"fuzzy", "sampled", "fuzzy:4"}) {
+    const bool four = std::string(technique) == "fuzzy:4";
+    fss::Scene s_on = penumbra_scene(four ? "fuzzy" : technique, true);
+    fss::Scene s_off = penumbra_scene(four ? "fuzzy" : technique, false);
+    if (four) s_on.lights[0].parts = s_off.lights[0].parts = 4;
+    fss::Renderer on(s_on), off(s_off);
     const fss::Frame a = on.render(), b = off.render();
     EXPECT_TRUE(on.stats().coarse_receiver) << technique;
     EXPECT_FALSE(off.stats().coarse_receiver) << technique;
@@ -78,9 +83,8 @@ TEST(CoarseReceiver, AgreesWithThePerPixelTechniqueAndKeepsTheEnds) {
 }
 
 // It runs where the technique is dearer than a few lookups a point and the receiver is a plane
-// whose shadow is not kept: not for hard shadows, not for the default fuzzy with 4 parts
-// (Technique::coarse_receiver_pays), not with the key off, not while the maps are reused (the
-// receiver's texture answers then).
+// whose shadow is not kept: not for hard shadows, not with the key off, not while the maps are
+// reused (the receiver's texture answers then); for the default fuzzy with 4 parts as with 16.
 TEST(CoarseReceiver, RunsOnlyWhereItSparesWork) {
   fss::test::gl_context();
   {
@@ -93,7 +97,7 @@ TEST(CoarseReceiver, RunsOnlyWhereItSparesWork) {
     s.lights[0].parts = 4;
     fss::Renderer r(s);
     r.render();
-    EXPECT_FALSE(r.stats().coarse_receiver);
+    EXPECT_TRUE(r.stats().coarse_receiver);
   }
   {
     fss::Renderer r(penumbra_scene("fuzzy", true));

@@ -50,8 +50,7 @@ struct RenderOptions {
   // receiver: coarse_receiver).
   bool shadow_cache = true;
   // While the maps are fresh (a still, the paper's frame): the plane receiver runs a technique
-  // dearer than a few lookups a point (whose answers interpolate:
-  // Technique::coarse_receiver_pays) at half resolution first, and each pixel interpolates
+  // dearer than a few lookups a point at half resolution first, and each pixel interpolates
   // those samples where the four around it agree to within 1/16, running the technique itself
   // elsewhere (narrow penumbrae, contacts, edges; docs/rendering.md, "The receiver at half
   // resolution"). false: every receiver pixel runs the technique.

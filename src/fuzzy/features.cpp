@@ -102,6 +102,24 @@ const std::vector<Feature>& features() {
       blocked += w;  // its blocker is the point's own surface: distance 0
       continue;
     }
+#ifdef FSS_PART_SKIP
+    // Settled by the four half-resolution samples around this pixel (visibility.glsl,
+    // fss_skip_lit): exactly lit or exactly blocked at all four, two pixels apart, while the
+    // part's search and filter footprints span tens of pixels of the receiver. The lookups a
+    // part costs in a penumbra pixel (up to 32 fetches) are taken only for the parts whose
+    // penumbra the pixel may lie in (docs/rendering.md, "Parts settled by the coarse samples").
+    if (i < 32 && ((fss_skip_lit >> uint(i)) & 1u) != 0u) {
+      seen += w;
+      total += w;
+      continue;
+    }
+    if (i < 32 && ((fss_skip_blocked >> uint(i)) & 1u) != 0u) {
+      total += w;
+      blocked += w;
+      dist_sum += w * fss_skip_distance;
+      continue;
+    }
+#endif
     vec2 uv;
     float ref, zr, v = 1.0;
     float nd = 0.0;  // the normalised distance of the part's blocker, where v < 1
@@ -323,6 +341,10 @@ const std::vector<Feature>& features() {
         }
       }
     }
+#ifdef FSS_PART_MASKS
+    if (i < 32 && v == 1.0) fss_parts_lit |= 1u << uint(i);
+    if (i < 32 && v == 0.0) fss_parts_blocked |= 1u << uint(i);
+#endif
     seen += w * v;
     total += w;
     blocked += w * (1.0 - v);

@@ -50,6 +50,16 @@ bool fss_from_coarse(out float shadow, out float visibility, out float distance)
   distance = c.z;
   return true;
 }
+// Where the technique runs after all: the parts the four samples agree on are taken from them
+// (visibility.glsl, fss_skip_lit; docs/rendering.md, "Parts settled by the coarse samples").
+uniform usampler2D u_coarse_parts;
+void fss_skip_settled_parts() {
+  vec2 uv = gl_FragCoord.xy / u_full_size;
+  uvec4 lit = textureGather(u_coarse_parts, uv, 0), blocked = textureGather(u_coarse_parts, uv, 1);
+  fss_skip_lit = lit.x & lit.y & lit.z & lit.w;
+  fss_skip_blocked = blocked.x & blocked.y & blocked.z & blocked.w;
+  fss_skip_distance = texture(u_coarse_tex, uv).z;
+}
 #endif
 void main() {
   vec3 N = normalize(v_normal);
@@ -73,7 +83,16 @@ void main() {
     // (shadow_history.glsl), else the technique.
     fss_history_technique(v_world, N, true, shadow, visibility, distance);
 #else
+#if defined(FSS_RECEIVER_SETTLE)
+    // The first of the receiver's two draws (renderer.cpp): the technique's draw, next, takes
+    // this pixel, and only those this one leaves.
+    discard;
+#else
+#ifdef FSS_RECEIVER_COARSE
+    fss_skip_settled_parts();
+#endif
     fss_technique(v_world, N, shadow, visibility, distance);
+#endif
 #endif
   }
 #endif

@@ -101,6 +101,8 @@ constexpr int kReceiverCacheUnit = 9;
 // The deferred object pass's six textures: the G-buffer's world, normal, albedo and depth, then
 // the shaded colour and AOVs (bind_gbuffer_textures).
 constexpr int kGbufferUnit = 10;
+// The coarse receiver's per-part classes (receiver.frag, u_coarse_parts): after those six.
+constexpr int kCoarsePartsUnit = kGbufferUnit + 6;
 // Its longest side: twice the maps' side (half a texel at the finest footprint over one
 // part's shadow), but no more than the output's longest side: the fill runs the technique once
 // per texel, and a cache of more texels than the picture has pixels would cost more than the
@@ -131,12 +133,13 @@ struct ScissorState {
 // caller's context.
 struct StateGuard {
   // fss's units: the maps, the depth bounds, the technique's first (Technique::bind: the
-  // fuzzy table, 2D or 3D), the base colour, the receiver cache and the deferred object
-  // pass's six textures.
-  static constexpr int kUnitCount = 11;
+  // fuzzy table, 2D or 3D), the base colour, the receiver cache, the deferred object pass's
+  // six textures and the coarse receiver's parts.
+  static constexpr int kUnitCount = 12;
   static constexpr int kUnits[kUnitCount] = {0, 1, 2, kBaseColorUnit, kReceiverCacheUnit,
                                              kGbufferUnit, kGbufferUnit + 1, kGbufferUnit + 2,
-                                             kGbufferUnit + 3, kGbufferUnit + 4, kGbufferUnit + 5};
+                                             kGbufferUnit + 3, kGbufferUnit + 4, kGbufferUnit + 5,
+                                             kCoarsePartsUnit};
   GLint fbo = 0, read_fbo = 0, program = 0, vao = 0, viewport[4] = {0, 0, 0, 0}, active = 0;
   // Shader storage: the parts (0), the vertex cache (1) and the surface cache's (2-6).
   static constexpr int kStorageBindings = 7;
@@ -296,6 +299,9 @@ struct Renderer::Impl {
   // nor counters: with them llvmpipe took 1.26x longer over a reused fuzzy frame (Elephant 106
   // against 84 ms), though the history's branch never ran.
   gl::Program receiver_history_program;
+  // The receiver's first draw with the coarse samples: the pixels they answer, no technique
+  // (receiver.frag, FSS_RECEIVER_SETTLE), compiled when first needed.
+  gl::Program receiver_settle_program;
   // The objects while their surface cache answers (shading/surface_cache.h), the triangles
   // without a lattice: their vertices' values, no technique in the shader. Only while the maps are reused, so that a frame
   // whose maps were just drawn (the paper's frame) runs the shader it always ran.
@@ -328,6 +334,7 @@ struct Renderer::Impl {
   // compiled and allocated on first use.
   gl::Program coarse_program;
   gl::Texture coarse_tex;
+  gl::Texture coarse_parts;  // RG32UI, the same size: the parts each sample settled
   gl::Framebuffer coarse_fbo;
   int coarse_w = 0, coarse_h = 0;
   bool history_counted = false;
@@ -448,9 +455,11 @@ struct Renderer::Impl {
     receiver_program = gl::make_program(
         {{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
          {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver.frag", {.plane = true})}},
-        std::string(kReceiverDefines) + (coarse_receiver() ? "#define FSS_RECEIVER_COARSE 1\n" : ""));
+        std::string(kReceiverDefines) +
+            (coarse_receiver() ? "#define FSS_RECEIVER_COARSE 1\n#define FSS_PART_SKIP 1\n" : ""));
     receiver_history_program = gl::Program();
     receiver_cached_program = gl::Program();
+    receiver_settle_program = gl::Program();
     object_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                        {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}},
                                       object_defines());
@@ -978,12 +987,12 @@ struct Renderer::Impl {
   static constexpr float kCoarseTolerance = 1.0f / 16.0f;
 
   // The plane receiver runs its technique at half resolution first where that spares
-  // anything: a plane (not a depth receiver), for a technique dearer than a few lookups a point
-  // whose answers interpolate (Technique::coarse_receiver_pays), in the frames that draw it
-  // with receiver_program (its shadow kept in no texture nor history).
+  // anything: a plane (not a depth receiver), for a technique dearer than a few lookups a point,
+  // in the frames that draw it with receiver_program (its shadow kept in no texture nor
+  // history).
   bool coarse_receiver() const {
     return scene.render.coarse_receiver && scene.receiver.enabled && scene.receiver.depth.empty() &&
-           dear_technique() && technique->coarse_receiver_pays(maps->count());
+           dear_technique();
   }
 
   void coarse_pass(int w, int h, const glm::mat4& vp) {
@@ -991,12 +1000,15 @@ struct Renderer::Impl {
       coarse_program = gl::make_program(
           {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
            {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_coarse.frag", {.plane = true})}},
-          kReceiverDefines);
+          std::string(kReceiverDefines) + "#define FSS_PART_MASKS 1\n");
     const int cw = (w + 1) / 2, ch = (h + 1) / 2;
     if (!coarse_tex || cw != coarse_w || ch != coarse_h) {
       // Half floats, as the receiver's cache: 0 and 1 exactly.
       coarse_tex = gl::make_linear_texture(GL_RGBA16F, cw, ch);
-      coarse_fbo = gl::make_color_framebuffer(coarse_tex.get(), "coarse receiver", cw, ch);
+      // The parts each sample settled (receiver_coarse.frag, o_parts): integers, so nearest.
+      coarse_parts = gl::make_texture(GL_RG32UI, cw, ch);
+      gl::set_filter_clamped(coarse_parts.get(), GL_NEAREST, GL_NEAREST);
+      coarse_fbo = gl::make_framebuffer({coarse_tex.get(), coarse_parts.get()}, 0, "coarse receiver", cw, ch);
       coarse_w = cw;
       coarse_h = ch;
     }
@@ -1010,6 +1022,8 @@ struct Renderer::Impl {
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     const float none[4] = {-2.0f, 1.0f, 1.0f, 1.0f};
     glClearNamedFramebufferfv(coarse_fbo.get(), GL_COLOR, 0, none);
+    const GLuint no_parts[4] = {0u, 0u, 0u, 0u};
+    glClearNamedFramebufferuiv(coarse_fbo.get(), GL_COLOR, 1, no_parts);
     const glm::ivec4 box = coarse_box(cw, ch, vp);
     if (box.z > box.x && box.w > box.y) draw_coarse(w, h, vp, box);
   }
@@ -1249,9 +1263,21 @@ struct Renderer::Impl {
       glDisablei(GL_BLEND, 1);
       const bool cached = receiver_cache.valid();  // never filled unless fitted
       const bool receiver_history = use_history && !cached;
-      const GLuint rp = receiver_history ? pass_variant(receiver_history_program, "receiver", "HISTORY")
-                        : cached         ? pass_variant(receiver_cached_program, "receiver", "CACHED")
-                                         : receiver_program.get();
+      const GLuint main_rp = receiver_history ? pass_variant(receiver_history_program, "receiver", "HISTORY")
+                             : cached         ? pass_variant(receiver_cached_program, "receiver", "CACHED")
+                                              : receiver_program.get();
+      // With the coarse samples, two draws: first every pixel that needs no technique (outside
+      // the region, or where the samples around it agree), with a shader that holds none and
+      // discards the rest; then the technique's shader, whose early depth test (GL_LESS against
+      // the depth the first draw wrote) passes only where the first discarded. llvmpipe runs
+      // every line of a shader over a block of pixels whatever its mask, one pass of each loop
+      // included, unless the block's pixels all fail the depth test first: with one draw, the
+      // whole receiver paid a pass of the technique's loops (docs/rendering.md, "The receiver
+      // at half resolution").
+      const GLuint settle_rp =
+          coarse ? pass_variant(receiver_settle_program, "receiver", "SETTLE", "#define FSS_RECEIVER_COARSE 1\n") : 0;
+      for (const GLuint rp : {settle_rp, main_rp}) {
+      if (rp == 0) continue;
       bind_shadowing(rp, vp);
       set_model(rp, motion.size());  // the receiver never moves: identity
       set_plane_uniforms(rp);
@@ -1262,6 +1288,8 @@ struct Renderer::Impl {
       if (coarse) {
         glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_tex"), kReceiverCacheUnit);
         glBindTextureUnit(kReceiverCacheUnit, coarse_tex.get());
+        glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_parts"), kCoarsePartsUnit);
+        glBindTextureUnit(kCoarsePartsUnit, coarse_parts.get());
         glProgramUniform2f(rp, glGetUniformLocation(rp, "u_full_size"), static_cast<float>(w),
                            static_cast<float>(h));
         glProgramUniform1f(rp, glGetUniformLocation(rp, "u_coarse_tolerance"), kCoarseTolerance);
@@ -1277,6 +1305,7 @@ struct Renderer::Impl {
       }
       glBindVertexArray(receiver.vao.get());
       glDrawElements(GL_TRIANGLES, receiver.index_count, GL_UNSIGNED_INT, nullptr);
+      }
     }
     glDisable(GL_BLEND);
     // After the pre-pass only the visible surface passes; without it the objects test and

@@ -86,12 +86,6 @@ class Fuzzy final : public Technique {
   }
   bool needs_depth_bounds() const override { return depth_bounds_; }
   int lookups_per_point(int parts) const override { return ((accumulate_ ? 1 : 0) + extra_lookups_) * parts; }
-  // With fewer than 8 parts the smooth features take 20 search and 48 filter taps a part
-  // (features.cpp), whose per-pixel noise leaves too few pixels to interpolate: in paired
-  // runs the half-resolution receiver made fuzzy:4's main pass 1.1x longer at 320x240
-  // (analytic box_contact 12.9 -> 14.1-14.4 ms, overlap 20.2-20.7 -> 22.1-22.8) and no
-  // shorter at 1280x720 (Bunny 268-270 against 265-275), where 16 parts gained 1.1-1.25x.
-  bool coarse_receiver_pays(int parts) const override { return parts >= 8; }
   // Every feature's search and filter is capped at an eighth of the map (features.cpp).
   float filter_reach_texels(int map_size) const override { return kMaxKernelFraction * map_size + 1.0f; }
   // The most parts any one light is split into: what the shipped systems were fitted for.

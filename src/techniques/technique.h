@@ -50,10 +50,6 @@ class Technique {
   // receiving point with `parts` parts, at most: what running it costs. The renderer keeps
   // the answers of techniques dearer than reading a kept answer (shading/shadow_history.h).
   virtual int lookups_per_point(int parts) const { return parts; }
-  // Whether, dearer than a few lookups a point, it pays to run it on the plane receiver at
-  // half resolution first (render.coarse_receiver): its answers change little enough between
-  // neighbouring pixels that most pixels interpolate them rather than run it.
-  virtual bool coarse_receiver_pays(int /*parts*/) const { return true; }
   // Parts from the technique's own parameters, for the stats line ("16 parts").
   virtual std::string describe() const { return name(); }
 };

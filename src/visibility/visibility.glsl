@@ -34,6 +34,18 @@ float fss_linear_depth(int i, float d) {
   return 2.0 * n * f / (f + n - z_ndc * (f - n));
 }
 
+// Per-part classes shared by the plane receiver's two passes (docs/rendering.md, "Parts
+// settled by the coarse samples"). A half-resolution sample (receiver_coarse.frag, where
+// FSS_PART_MASKS is defined) sets bit i of fss_parts_lit / fss_parts_blocked where part i came
+// out exactly 1 / exactly 0 at it; a full-resolution pixel between four samples
+// (receiver.frag, FSS_PART_SKIP) takes the parts all four agree on from fss_skip_lit /
+// fss_skip_blocked without their lookups, with fss_skip_distance (the samples' interpolated
+// distance) as the blocked ones' normalised distance. Parts 0 to 31 only. Read and written by
+// the features that filter each part (features.cpp, smooth_visibility); others ignore them.
+uint fss_parts_lit = 0u, fss_parts_blocked = 0u;
+uint fss_skip_lit = 0u, fss_skip_blocked = 0u;
+float fss_skip_distance = 1.0;
+
 uniform vec2 fss_poisson[64];  // best-candidate points in the unit disk (poisson.cpp, bind_poisson)
 
 // Bilinear weights of the 2x2 texels textureGather returns at uv, in its order: (i0,j1),
