@@ -16,21 +16,40 @@ namespace {
 
 struct CallerTarget {
   GLuint fbo = 0, color = 0, depth = 0;
-  CallerTarget(int w, int h) {
+  CallerTarget(int w, int h, bool with_depth = true) {
     glCreateTextures(GL_TEXTURE_2D, 1, &color);
     glTextureStorage2D(color, 1, GL_SRGB8_ALPHA8, w, h);
-    glCreateRenderbuffers(1, &depth);
-    glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT24, w, h);
     glCreateFramebuffers(1, &fbo);
     glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, color, 0);
-    glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    if (with_depth) {
+      glCreateRenderbuffers(1, &depth);
+      glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT24, w, h);
+      glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    }
   }
   ~CallerTarget() {
     glDeleteFramebuffers(1, &fbo);
     glDeleteTextures(1, &color);
-    glDeleteRenderbuffers(1, &depth);
+    if (depth) glDeleteRenderbuffers(1, &depth);
   }
 };
+
+// The largest difference in code values between a caller's colour texture and a frame's
+// composite (GL rows bottom up, the frame's top down).
+int worst_difference(GLuint color, int size, const Frame& frame) {
+  std::vector<std::uint8_t> rgba(size * size * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glGetTextureImage(color, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.size()), rgba.data());
+  int worst = 0;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x)
+      for (int c = 0; c < 3; ++c) {
+        int a = rgba[4 * ((size - 1 - y) * size + x) + c];
+        int b = frame.composite[3 * (y * size + x) + c];
+        worst = std::max(worst, std::abs(a - b));
+      }
+  return worst;
+}
 
 TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
   test::gl_context();
@@ -107,24 +126,9 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
   EXPECT_FALSE(glIsEnabled(GL_FRAMEBUFFER_SRGB));
 
   // The largest difference in code values between the caller's target and a frame.
-  auto worst_difference = [&](const Frame& frame) {
-    std::vector<std::uint8_t> rgba(size * size * 4);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(t.color, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.size()),
-                      rgba.data());
-    int worst = 0;
-    for (int y = 0; y < size; ++y)
-      for (int x = 0; x < size; ++x)
-        for (int c = 0; c < 3; ++c) {
-          int a = rgba[4 * ((size - 1 - y) * size + x) + c];
-          int b = frame.composite[3 * (y * size + x) + c];
-          worst = std::max(worst, std::abs(a - b));
-        }
-    return worst;
-  };
   // The background goes through a textured draw here (sRGB decode, encode) rather than a
   // byte copy: allow one code value.
-  EXPECT_LE(worst_difference(offscreen), 1);
+  EXPECT_LE(worst_difference(t.color, size, offscreen), 1);
 
   // With the shadow cache on and the camera moving, draw() reads and writes the objects'
   // records through image units 0-3 and counts through atomic counter binding 0: the caller's
@@ -160,7 +164,7 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
     }
     EXPECT_EQ(rendered.stats().shadow_cache_fills, 1u);
     EXPECT_EQ(rendered.stats().surface_cache_samples, moving.stats().surface_cache_samples);
-    EXPECT_LE(worst_difference(last), 1);
+    EXPECT_LE(worst_difference(t.color, size, last), 1);
   }
   GLint image = 0, access = 0, format = 0, counter = 0;
   glGetIntegeri_v(GL_IMAGE_BINDING_NAME, 2, &image);
@@ -175,6 +179,32 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
   glDeleteTextures(1, &own_image);
   glDeleteBuffers(1, &own_counter);
   glDeleteVertexArrays(1, &vao);
+}
+
+// A caller's framebuffer without a depth buffer (a colour-only target an app composites
+// itself): the receiver's two draws with the half-resolution samples tell their pixels apart
+// by depth (docs/rendering.md), so there it is drawn once; the composite is render()'s. One
+// object over the plane, so that no depth test is needed to order them, and a penumbra tens
+// of pixels wide, where most pixels take the samples' answer (CoarseReceiver tests).
+TEST(Embedding, CallersFramebufferWithoutDepthGetsTheSameComposite) {
+  test::gl_context();
+  const int size = 160;
+  Scene s = test::sphere_over_plane(size, 0.45f, 0.25f, 0.8f, 16, "fuzzy");
+  s.camera.projection = Camera::Projection::Perspective;
+  s.camera.position = {0.4f, 3.0f, 1.6f};
+  s.camera.target = {0.2f, 0.0f, 0.0f};
+  s.camera.up = {0.0f, 1.0f, 0.0f};
+  s.camera.fov_y = 45.0f;
+  s.lights[0].center = {0.6f, 2.0f, 0.0f};
+  s.render.shadow_cache = false;
+  Renderer r(s);
+  const Frame offscreen = r.render();
+  ASSERT_TRUE(r.stats().coarse_receiver);
+  CallerTarget t(size, size, /*with_depth=*/false);
+  Renderer d(s);
+  d.draw(t.fbo, size, size, true);
+  EXPECT_LE(worst_difference(t.color, size, offscreen), 1);
+  EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
 }
 
 // A caller's scissor clips what draw() writes into the caller's framebuffer and nothing of

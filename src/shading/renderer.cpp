@@ -503,6 +503,16 @@ struct Renderer::Impl {
   // (smooth_visibility leaves its plane bias out).
   static constexpr const char* kReceiverDefines = "#define FSS_SURFACE_OFF_MAPS 1\n";
 
+  // Whether framebuffer `fbo` (0: the default one) has a depth buffer.
+  static bool has_depth_buffer(GLuint fbo) {
+    const GLenum attachment = fbo == 0 ? GL_DEPTH : GL_DEPTH_ATTACHMENT;
+    GLint type = GL_NONE, bits = 0;
+    glGetNamedFramebufferAttachmentParameteriv(fbo, attachment, GL_FRAMEBUFFER_ATTACHMENT_OBJECT_TYPE, &type);
+    if (type == GL_NONE) return false;
+    glGetNamedFramebufferAttachmentParameteriv(fbo, attachment, GL_FRAMEBUFFER_ATTACHMENT_DEPTH_SIZE, &bits);
+    return bits > 0;
+  }
+
   // The object shaders' choices that depend on the technique: the cached frames' direct light
   // from the vertices (object.frag) for techniques of at most one lookup a part.
   std::string object_defines() const {
@@ -1273,9 +1283,13 @@ struct Renderer::Impl {
       // every line of a shader over a block of pixels whatever its mask, one pass of each loop
       // included, unless the block's pixels all fail the depth test first: with one draw, the
       // whole receiver paid a pass of the technique's loops (docs/rendering.md, "The receiver
-      // at half resolution").
+      // at half resolution"). A caller's framebuffer without a depth buffer passes every
+      // depth test: there the receiver is drawn once, the technique's shader taking the
+      // samples' answer where they agree.
       const GLuint settle_rp =
-          coarse ? pass_variant(receiver_settle_program, "receiver", "SETTLE", "#define FSS_RECEIVER_COARSE 1\n") : 0;
+          coarse && (offscreen || has_depth_buffer(target))
+              ? pass_variant(receiver_settle_program, "receiver", "SETTLE", "#define FSS_RECEIVER_COARSE 1\n")
+              : 0;
       for (const GLuint rp : {settle_rp, main_rp}) {
       if (rp == 0) continue;
       bind_shadowing(rp, vp);
