@@ -17,13 +17,7 @@ namespace {
 // half-resolution pass intersects the camera's rays with the plane), with a penumbra tens of
 // pixels wide around a contact-free umbra.
 fss::Scene penumbra_scene(const std::string& technique, bool coarse) {
-  fss::Scene s = fss::test::sphere_over_plane(160, 0.45f, 0.25f, 0.8f, 16, technique);
-  s.camera.projection = fss::Camera::Projection::Perspective;
-  s.camera.position = {0.4f, 3.0f, 1.6f};
-  s.camera.target = {0.2f, 0.0f, 0.0f};
-  s.camera.up = {0.0f, 1.0f, 0.0f};
-  s.camera.fov_y = 45.0f;
-  s.lights[0].center = {0.6f, 2.0f, 0.0f};
+  fss::Scene s = fss::test::sphere_wide_penumbra(160, technique);
   s.render.coarse_receiver = coarse;
   return s;
 }

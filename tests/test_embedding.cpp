@@ -189,13 +189,7 @@ TEST(Embedding, DrawIntoCallersFramebufferMatchesOffscreenRender) {
 TEST(Embedding, CallersFramebufferWithoutDepthGetsTheSameComposite) {
   test::gl_context();
   const int size = 160;
-  Scene s = test::sphere_over_plane(size, 0.45f, 0.25f, 0.8f, 16, "fuzzy");
-  s.camera.projection = Camera::Projection::Perspective;
-  s.camera.position = {0.4f, 3.0f, 1.6f};
-  s.camera.target = {0.2f, 0.0f, 0.0f};
-  s.camera.up = {0.0f, 1.0f, 0.0f};
-  s.camera.fov_y = 45.0f;
-  s.lights[0].center = {0.6f, 2.0f, 0.0f};
+  Scene s = test::sphere_wide_penumbra(size, "fuzzy");
   s.render.shadow_cache = false;
   Renderer r(s);
   const Frame offscreen = r.render();

@@ -161,6 +161,21 @@ inline void view_sphere_from_the_side(Scene& s) {
   s.camera.fov_y = 30.0f;
 }
 
+// sphere_over_plane (size x size, 16 parts) seen from above and aside in perspective under a
+// wide light moved off centre: a penumbra tens of pixels wide around a contact-free umbra,
+// where most of the plane receiver's pixels take its half-resolution samples' answer
+// (docs/rendering.md, "The receiver at half resolution").
+inline Scene sphere_wide_penumbra(int size, const std::string& technique) {
+  Scene s = sphere_over_plane(size, 0.45f, 0.25f, 0.8f, 16, technique);
+  s.camera.projection = Camera::Projection::Perspective;
+  s.camera.position = {0.4f, 3.0f, 1.6f};
+  s.camera.target = {0.2f, 0.0f, 0.0f};
+  s.camera.up = {0.0f, 1.0f, 0.0f};
+  s.camera.fov_y = 45.0f;
+  s.lights[0].center = {0.6f, 2.0f, 0.0f};
+  return s;
+}
+
 // World point on the plane y = 0 under pixel (x, y) (top row first) of that camera.
 inline glm::vec3 plane_point(int x, int y, int size, float h = 1.0f) {
   float px = (-1.0f + 2.0f * (x + 0.5f) / size) * h;
