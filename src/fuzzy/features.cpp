@@ -107,7 +107,8 @@ const std::vector<Feature>& features() {
     // fss_skip_lit): exactly lit or exactly blocked at all four, two pixels apart, while the
     // part's search and filter footprints span tens of pixels of the receiver. The lookups a
     // part costs in a penumbra pixel (up to 32 fetches) are taken only for the parts whose
-    // penumbra the pixel may lie in (docs/rendering.md, "Parts settled by the coarse samples").
+    // penumbra the pixel may lie in (docs/rendering.md, "Two draws, and the parts the samples
+    // settle").
     if (i < 32 && ((fss_skip_lit >> uint(i)) & 1u) != 0u) {
       seen += w;
       total += w;

@@ -51,7 +51,8 @@ bool fss_from_coarse(out float shadow, out float visibility, out float distance)
   return true;
 }
 // Where the technique runs after all: the parts the four samples agree on are taken from them
-// (visibility.glsl, fss_skip_lit; docs/rendering.md, "Parts settled by the coarse samples").
+// (visibility.glsl, fss_skip_lit; docs/rendering.md, "Two draws, and the parts the samples
+// settle").
 uniform usampler2D u_coarse_parts;
 void fss_skip_settled_parts() {
   vec2 uv = gl_FragCoord.xy / u_full_size;

@@ -1291,34 +1291,34 @@ struct Renderer::Impl {
               ? pass_variant(receiver_settle_program, "receiver", "SETTLE", "#define FSS_RECEIVER_COARSE 1\n")
               : 0;
       for (const GLuint rp : {settle_rp, main_rp}) {
-      if (rp == 0) continue;
-      bind_shadowing(rp, vp);
-      set_model(rp, motion.size());  // the receiver never moves: identity
-      set_plane_uniforms(rp);
-      const bool fade = scene.receiver.fade > 0.0f && scene.receiver.depth.empty();
-      glProgramUniform1f(rp, glGetUniformLocation(rp, "u_fade"), fade ? scene.receiver.fade : 0.0f);
-      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
-      // The coarse samples share the cache's unit: a frame reads one or the other.
-      if (coarse) {
-        glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_tex"), kReceiverCacheUnit);
-        glBindTextureUnit(kReceiverCacheUnit, coarse_tex.get());
-        glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_parts"), kCoarsePartsUnit);
-        glBindTextureUnit(kCoarsePartsUnit, coarse_parts.get());
-        glProgramUniform2f(rp, glGetUniformLocation(rp, "u_full_size"), static_cast<float>(w),
-                           static_cast<float>(h));
-        glProgramUniform1f(rp, glGetUniformLocation(rp, "u_coarse_tolerance"), kCoarseTolerance);
-      }
-      if (receiver_history) history.set_uniforms(rp, vp, proj);
-      // Its own unit even when unused: a sampler left on unit 0 (the shadow maps' array, another
-      // sampler type) makes the draw invalid.
-      glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cache"), kReceiverCacheUnit);
-      if (cached) {
-        glBindTextureUnit(kReceiverCacheUnit, receiver_cache.texture());
-        glProgramUniform4fv(rp, glGetUniformLocation(rp, "u_cache_rect"), 1,
-                            glm::value_ptr(receiver_cache.rect()));
-      }
-      glBindVertexArray(receiver.vao.get());
-      glDrawElements(GL_TRIANGLES, receiver.index_count, GL_UNSIGNED_INT, nullptr);
+        if (rp == 0) continue;
+        bind_shadowing(rp, vp);
+        set_model(rp, motion.size());  // the receiver never moves: identity
+        set_plane_uniforms(rp);
+        const bool fade = scene.receiver.fade > 0.0f && scene.receiver.depth.empty();
+        glProgramUniform1f(rp, glGetUniformLocation(rp, "u_fade"), fade ? scene.receiver.fade : 0.0f);
+        glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
+        // The coarse samples share the cache's unit: a frame reads one or the other.
+        if (coarse) {
+          glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_tex"), kReceiverCacheUnit);
+          glBindTextureUnit(kReceiverCacheUnit, coarse_tex.get());
+          glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_parts"), kCoarsePartsUnit);
+          glBindTextureUnit(kCoarsePartsUnit, coarse_parts.get());
+          glProgramUniform2f(rp, glGetUniformLocation(rp, "u_full_size"), static_cast<float>(w),
+                             static_cast<float>(h));
+          glProgramUniform1f(rp, glGetUniformLocation(rp, "u_coarse_tolerance"), kCoarseTolerance);
+        }
+        if (receiver_history) history.set_uniforms(rp, vp, proj);
+        // Its own unit even when unused: a sampler left on unit 0 (the shadow maps' array, another
+        // sampler type) makes the draw invalid.
+        glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cache"), kReceiverCacheUnit);
+        if (cached) {
+          glBindTextureUnit(kReceiverCacheUnit, receiver_cache.texture());
+          glProgramUniform4fv(rp, glGetUniformLocation(rp, "u_cache_rect"), 1,
+                              glm::value_ptr(receiver_cache.rect()));
+        }
+        glBindVertexArray(receiver.vao.get());
+        glDrawElements(GL_TRIANGLES, receiver.index_count, GL_UNSIGNED_INT, nullptr);
       }
     }
     glDisable(GL_BLEND);

@@ -34,8 +34,8 @@ float fss_linear_depth(int i, float d) {
   return 2.0 * n * f / (f + n - z_ndc * (f - n));
 }
 
-// Per-part classes shared by the plane receiver's two passes (docs/rendering.md, "Parts
-// settled by the coarse samples"). A half-resolution sample (receiver_coarse.frag, where
+// Per-part classes shared by the plane receiver's two passes (docs/rendering.md, "Two draws,
+// and the parts the samples settle"). A half-resolution sample (receiver_coarse.frag, where
 // FSS_PART_MASKS is defined) sets bit i of fss_parts_lit / fss_parts_blocked where part i came
 // out exactly 1 / exactly 0 at it; a full-resolution pixel between four samples
 // (receiver.frag, FSS_PART_SKIP) takes the parts all four agree on from fss_skip_lit /
