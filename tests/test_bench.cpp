@@ -172,12 +172,19 @@ TEST(BenchCli, SmokeRunWritesOneRowPerModelAndTechnique) {
   const std::string specs = std::string(FSS_CLI) + " bench --models " + meshes.string() + " -o " +
                             (dir.path() / "specs").string() +
                             " --scale-counts 0.002 --width 32 --height 18 --frames 1 --warmup 0"
-                            " --shadow-map-size 64 --only Elephant --techniques sampled:4,fuzzy:4@paper 2>&1";
+                            " --shadow-map-size 64 --only Elephant --techniques sampled:4,fuzzy:1,fuzzy:4@paper 2>&1";
   ASSERT_EQ(std::system(specs.c_str()), 0) << specs;
   std::ifstream spec_csv(dir.path() / "specs" / "bench.csv");
   std::string spec_text((std::istreambuf_iterator<char>(spec_csv)), std::istreambuf_iterator<char>());
   EXPECT_NE(spec_text.find(",sampled:4,"), std::string::npos) << spec_text;
   EXPECT_NE(spec_text.find(",fuzzy:4@paper,"), std::string::npos) << spec_text;
+  // bench.md sets the default (fuzzy:1, no system named) against averaging four times its
+  // parts (sampled:4); a named system (fuzzy:4@paper) is not the default and gets no line.
+  std::ifstream spec_md(dir.path() / "specs" / "bench.md");
+  std::string spec_md_text((std::istreambuf_iterator<char>(spec_md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(spec_md_text.find("against averaging four times its parts"), std::string::npos) << spec_md_text;
+  EXPECT_NE(spec_md_text.find("| Elephant | rendered | fuzzy:1 | sampled:4 |"), std::string::npos) << spec_md_text;
+  EXPECT_EQ(spec_md_text.find("| fuzzy:4@paper | sampled"), std::string::npos) << spec_md_text;
   const std::string bad = std::string(FSS_CLI) + " bench --models " + meshes.string() + " -o " +
                           (dir.path() / "bad").string() + " --techniques sampled:zero 2>/dev/null";
   const int bad_status = std::system(bad.c_str());

@@ -357,6 +357,38 @@ std::string bench_csv(const BenchReport& r) {
   return s;
 }
 
+namespace {
+
+// The technique's name in a row's label (NAME[:PARTS][@FIS]), and whether it names a system.
+std::string technique_name(const std::string& label) { return label.substr(0, label.find_first_of(":@")); }
+bool names_a_system(const std::string& label) { return label.find('@') != std::string::npos; }
+
+// The default fuzzy technique against averaging four times its parts, where a run has both
+// for a model and maps: what it costs for the accuracy of 4n maps (docs/benchmarks.md, "The
+// default fuzzy system against averaging"). Empty where no such pair ran.
+std::string default_against_averaging(const BenchReport& r) {
+  std::string rows;
+  for (const BenchRow& f : r.rows) {
+    if (technique_name(f.technique) != "fuzzy" || names_a_system(f.technique)) continue;
+    for (const BenchRow& a : r.rows) {
+      if (a.model != f.model || a.maps != f.maps || a.parts != 4 * f.parts ||
+          technique_name(a.technique) != "sampled" || a.frame_ms <= 0.0)
+        continue;
+      const double gpu_a = a.shadow_ms + a.main_ms, gpu_f = f.shadow_ms + f.main_ms;
+      rows += fmt::format("| {} | {} | {} | {} | {:.2f} | {:.2f} | {:.2f}x | {} |\n", f.model, f.maps,
+                          f.technique, a.technique, f.frame_ms, a.frame_ms, f.frame_ms / a.frame_ms,
+                          gpu_a > 0.0 ? fmt::format("{:.2f}x", gpu_f / gpu_a) : std::string("-"));
+    }
+  }
+  if (rows.empty()) return rows;
+  return "\n## The default fuzzy technique against averaging four times its parts\n\n"
+         "| Model | Maps | Default | Averaging | Default frame ms | Averaging frame ms | Frame ratio | GPU ratio "
+         "(shadow + main) |\n|---|---|---|---|---:|---:|---:|---:|\n" +
+         rows;
+}
+
+}  // namespace
+
 std::string bench_markdown(const BenchReport& r) {
   const BenchOptions& o = r.options;
   std::string s = "# fss bench: the paper's Table 1\n\n";
@@ -383,6 +415,7 @@ std::string bench_markdown(const BenchReport& r) {
   s += "\nFrame ms: wall time of one `Renderer::draw` into an offscreen framebuffer plus "
        "`glFinish`; FPS = 1000 / median frame ms. GPU pass times: medians of GL timestamp "
        "queries. The paper's FPS is for FSS (fuzzy) on an Intel i7-4790 and an NVIDIA GTX 960.\n";
+  s += default_against_averaging(r);
   return s;
 }
 
