@@ -359,20 +359,18 @@ std::string bench_csv(const BenchReport& r) {
 
 namespace {
 
-// The technique's name in a row's label (NAME[:PARTS][@FIS]), and whether it names a system.
-std::string technique_name(const std::string& label) { return label.substr(0, label.find_first_of(":@")); }
-bool names_a_system(const std::string& label) { return label.find('@') != std::string::npos; }
-
 // The default fuzzy technique against averaging four times its parts, where a run has both
 // for a model and maps: what it costs for the accuracy of 4n maps (docs/benchmarks.md, "The
 // default fuzzy system against averaging"). Empty where no such pair ran.
 std::string default_against_averaging(const BenchReport& r) {
   std::string rows;
+  // A row's label is the spec it was run from (NAME[:PARTS][@FIS], already checked).
   for (const BenchRow& f : r.rows) {
-    if (technique_name(f.technique) != "fuzzy" || names_a_system(f.technique)) continue;
+    const TechniqueSpec fs = parse_technique_spec(f.technique);
+    if (fs.name != "fuzzy" || !fs.fis.empty()) continue;
     for (const BenchRow& a : r.rows) {
       if (a.model != f.model || a.maps != f.maps || a.parts != 4 * f.parts ||
-          technique_name(a.technique) != "sampled" || a.frame_ms <= 0.0)
+          parse_technique_spec(a.technique).name != "sampled" || a.frame_ms <= 0.0)
         continue;
       const double gpu_a = a.shadow_ms + a.main_ms, gpu_f = f.shadow_ms + f.main_ms;
       rows += fmt::format("| {} | {} | {} | {} | {:.2f} | {:.2f} | {:.2f}x | {} |\n", f.model, f.maps,
