@@ -164,11 +164,16 @@ TEST(Eval, DefaultFuzzyBeatsAveragingFourTimesItsParts) {
   };
   const double s16 = error("sampled", 16), s64 = error("sampled", 64);
   const double f4 = error("fuzzy", 4), f16 = error("fuzzy", 16), paper = error("fuzzy", 16, "paper");
+  // More than 32 parts: smooth_visibility takes its parts 32 at a time (one mask of the parts
+  // whose search and filter still run, src/fuzzy/features.cpp), so 40 parts go through two
+  // rounds of its loops. Measured 0.0037, under fuzzy:16's 0.0065.
+  const double f40 = error("fuzzy", 40);
   // Lit stays lit and umbra umbra: on the ground, 2 pixels away from the reference's penumbra
   // no error reaches 0.02.
   EXPECT_LE(far_default, 0.02);
   EXPECT_LT(s64, 0.5 * s16);  // the scene tells the part counts apart
   EXPECT_LE(f16, s64);
+  EXPECT_LE(f40, f16);
   EXPECT_LE(f4, s16);
   EXPECT_GT(paper, s16);      // the paper's system, kept for reproducing it, does not
   EXPECT_EQ(FuzzyTechniqueOptions::default_system(4), "smooth-4");

@@ -30,6 +30,9 @@ struct Feature {
   // light's seen share and the blocked parts' mean normalised occluder distance, by its own
   // lookups): the AOVs where the accumulator is not run.
   bool sets_aov = false;
+  // GLSL placed before the feature's function where it is computed: the functions and
+  // constants its body calls (a function body cannot hold them). Empty for most.
+  std::string_view helpers = {};
 };
 
 // Every feature is a number in [0, 1]; a system's variable range is mapped linearly onto it.

@@ -111,6 +111,53 @@ vec2 fss_depth_gradient(int i, vec3 P, vec3 N, vec2 uv, float ref) {
   return vec2(b.y * da - a.y * db, a.x * db - b.x * da) / det;
 }
 
+// Where part i's filtered lookups of P start (smooth_visibility, fuzzy/features.cpp): the
+// uv, window depth and linear depth of fss_project, and the window depth's gradient over the
+// map along P's tangent plane, `size` the maps' side in texels; false where P does not project.
+// Receiver-plane depth bias (Schuler 2006, "Multiple shadow maps for soft shadows", ShaderX5;
+// Isidoro 2006, GDC "Shadow mapping: GPU-based tips and techniques"): each tap compares against
+// the receiver plane's depth at that tap instead of the kernel centre's (a wide kernel on a
+// surface tilted towards the light would otherwise shadow its own lit side). The gradient
+// comes from the point's own plane (fss_depth_gradient), not from screen derivatives, which
+// mix two surfaces wherever a 2x2 pixel quad straddles an edge (the contact line of an object
+// standing on the ground darkened by up to 0.4 with them). The bilinear footprint's half-texel
+// reach along the gradient is taken off `ref` as well (Isidoro's texel-footprint bias).
+bool fss_part_lookup(int i, vec3 P, vec3 N, vec2 size, out vec2 uv, out float ref, out float zr,
+                     out vec2 dzduv) {
+  bool projected = fss_project(i, P, N, uv, ref, zr);
+#ifdef FSS_SURFACE_OFF_MAPS
+  // The receivers are in no map (only the objects cast), so a receiver point cannot shadow
+  // itself and needs no plane bias. Its taps compare with its own depth: a tap stands for a
+  // ray from a shifted light sample to P itself, and what blocks that ray lies in front of P,
+  // not of the plane's depth beside it. With the bias on the ground the penumbra leaned
+  // towards the plane's far side (4 parts: analytic_box_contact 0.0280 -> 0.0195,
+  // analytic_overlap 0.0277 -> 0.0226; docs/fuzzy-system.md, "No plane bias on the
+  // receiver").
+  dzduv = vec2(0.0);
+#else
+  dzduv = projected ? fss_depth_gradient(i, P, N, uv, ref) : vec2(0.0);
+#endif
+  ref -= dot(abs(dzduv), 1.0 / size);
+  return projected;
+}
+
+// The blocker search's radius in part i's map, texels, at linear depth zr: the sub-light's
+// cone (width s = color.w) through the near plane n, (s / 2) (zr - n) / n on the near plane
+// seen from zr (PCSS, Fernando 2005), at least a texel and at most `cap`. A jittered part lies
+// off its cell's centre (PartGpu::cell_offset, c): the sub-light is the cell, so the search
+// and filter disks are centred where the cell's centre looks the point up, c times the disk's
+// texels per unit of light offset (radius / (s / 2)), `centre` texels off the part's own
+// lookup; zero on a grid.
+float fss_search_radius(int i, float zr, float cap, out vec2 centre) {
+  FssPart part = fss_parts[i];
+  float s = part.color.w, n = part.params.x;
+  float search = part.origin.w == 1.0 ? 0.5 * s * (zr - n) / zr / (part.params.z * n)
+                                      : 0.5 * s * (zr - n) / part.params.z;
+  search = clamp(search, 1.0, cap);
+  centre = part.cell_offset.xy * (search / max(0.5 * s, 1e-9));
+  return search;
+}
+
 // The depth-bounds pyramid (src/shadowmaps/depth_bounds.comp), built only for techniques
 // that ask for it: per part, the (min, max) window depth over 8x8 texels at level 0, 16x16 at
 // level 1, and so on, every level in level 0 of one texture (a mip atlas). A technique that
