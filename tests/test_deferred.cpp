@@ -49,9 +49,12 @@ TEST(Deferred, SamePictureAsTheForwardPass) {
     Renderer on(deferred_scene(technique, true)), off(deferred_scene(technique, false));
     // Mirrored in x: the GL's facing turns round with the winding.
     const glm::mat4 mirror = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f));
-    for (int pass = 0; pass < 2; ++pass) {
+    // Then moved half out of the picture: the deferred pass's fullscreen draws run over the
+    // objects' projected box only (renderer.cpp, objects_rect).
+    const glm::mat4 edge = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, 0.62f)) * mirror;
+    for (int pass = 0; pass < 3; ++pass) {
       const Frame a = on.render(), b = off.render();
-      const std::string what = std::string(technique) + (pass ? ", mirrored" : "");
+      const std::string what = std::string(technique) + (pass == 1 ? ", mirrored" : pass == 2 ? ", at the edge" : "");
       EXPECT_TRUE(on.stats().deferred_objects) << what;
       EXPECT_FALSE(off.stats().deferred_objects) << what;
       expect_same(a.composite, b.composite, what);
@@ -59,8 +62,8 @@ TEST(Deferred, SamePictureAsTheForwardPass) {
       EXPECT_EQ(a.visibility, b.visibility) << what;
       EXPECT_EQ(a.distance, b.distance) << what;
       EXPECT_EQ(a.mask, b.mask) << what;
-      on.set_object_transform(1, mirror);
-      off.set_object_transform(1, mirror);
+      on.set_object_transform(1, pass == 0 ? mirror : edge);
+      off.set_object_transform(1, pass == 0 ? mirror : edge);
       on.invalidate_shadows();
       off.invalidate_shadows();
     }

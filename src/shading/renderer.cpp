@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -264,6 +265,9 @@ struct Renderer::Impl {
   // ranges of them that this frame's camera pass draws (pre-pass and object pass alike).
   std::vector<std::vector<shading::Cluster>> clusters;
   std::vector<shading::ClusterDraw> cluster_draws;
+  // Per object its mesh's bounding box (lo, hi), object space: what the deferred pass's
+  // fullscreen draws are scissored to (objects_rect).
+  std::vector<std::pair<glm::vec3, glm::vec3>> object_box;
   shading::ClusterDraw plain_draw;  // the surface cache's plain triangles, this object
   std::vector<glm::vec3> albedo;
   // Per object its base colour texture, or `white` (1x1, samples as exactly 1.0) when it has
@@ -288,6 +292,7 @@ struct Renderer::Impl {
   gl::Program object_gbuffer_program, object_deferred_program, gbuffer_depth_program,
       gbuffer_copy_program;
   gl::Framebuffer gbuffer_fbo, shaded_fbo;
+  glm::ivec4 deferred_rect{0};  // this frame's objects_rect, the deferred draws' scissor
   gl::Texture gbuffer_world, gbuffer_normal, gbuffer_albedo, gbuffer_depth;
   // The shaded objects (colour and AOVs, floats) before they go into the target.
   gl::Texture shaded_color, shaded_aov;
@@ -847,6 +852,50 @@ struct Renderer::Impl {
     bind_gbuffer_textures(program.get(), textures);
   }
 
+  // The window rectangle (x, y, width, height) of a w x h target that every object's box,
+  // where its motion puts it, projects into at `vp`, a pixel of margin around it; the whole
+  // target when a corner lies behind the eye. The deferred pass's fullscreen draws run over
+  // it only: llvmpipe runs a fullscreen shader that writes gl_FragDepth (the depth copy, the
+  // shaded pixels' copy) over every pixel, and the objects seldom fill the picture (Elephant
+  // at 1280x720: both copies 10 -> 3 ms).
+  glm::ivec4 objects_rect(const glm::mat4& vp, int w, int h) const {
+    glm::vec2 lo(1e30f), hi(-1e30f);
+    for (std::size_t i = 0; i < object_box.size(); ++i) {
+      const auto& [a, b] = object_box[i];
+      if (a.x > b.x) continue;  // no vertices
+      const glm::mat4 to_clip = vp * motion[i];
+      for (int k = 0; k < 8; ++k) {
+        const glm::vec3 corner((k & 1) ? b.x : a.x, (k & 2) ? b.y : a.y, (k & 4) ? b.z : a.z);
+        const glm::vec4 clip = to_clip * glm::vec4(corner, 1.0f);
+        if (clip.w <= 1e-6f) return glm::ivec4(0, 0, w, h);
+        const glm::vec2 ndc = glm::vec2(clip) / clip.w;
+        lo = glm::min(lo, ndc);
+        hi = glm::max(hi, ndc);
+      }
+    }
+    if (hi.x < lo.x) return glm::ivec4(0);
+    // Clamped before the conversion: NDC may be huge near the eye.
+    const glm::vec2 size(w, h);
+    const glm::vec2 x0 = glm::clamp(glm::floor((glm::clamp(lo, -2.0f, 2.0f) * 0.5f + 0.5f) * size) - 1.0f,
+                                    glm::vec2(0.0f), size);
+    const glm::vec2 x1 = glm::clamp(glm::ceil((glm::clamp(hi, -2.0f, 2.0f) * 0.5f + 0.5f) * size) + 1.0f,
+                                    glm::vec2(0.0f), size);
+    return glm::ivec4(x0.x, x0.y, x1.x - x0.x, x1.y - x0.y);
+  }
+
+  // The scissor set to `rect` (objects_rect), within a caller's own (target_scissor) when
+  // `target` is its framebuffer.
+  void scissor_objects(const glm::ivec4& rect, bool target) const {
+    glm::ivec2 a(rect.x, rect.y), b(rect.x + rect.z, rect.y + rect.w);
+    if (target && target_scissor.enabled) {
+      const ScissorState& c = target_scissor;
+      a = glm::max(a, glm::ivec2(c.box[0], c.box[1]));
+      b = glm::min(b, glm::ivec2(c.box[0] + c.box[2], c.box[1] + c.box[3]));
+    }
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(a.x, a.y, std::max(0, b.x - a.x), std::max(0, b.y - a.y));
+  }
+
   // The deferred pass's first half: every object's seen surface into the G-buffer (one pass
   // over the triangles, which the forward path makes twice with its depth pre-pass), then its
   // depth into `target`, so that the receiver runs its technique only where it is seen.
@@ -856,8 +905,10 @@ struct Renderer::Impl {
     const GLuint gp = pass_variant(object_gbuffer_program, "object", "GBUFFER");
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, gbuffer_fbo.get());
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    const float zero[4] = {0, 0, 0, 0};
-    for (int k = 0; k < 3; ++k) glClearNamedFramebufferfv(gbuffer_fbo.get(), GL_COLOR, k, zero);
+    // Only the depth is cleared: every reader of the G-buffer's colours (the shading pass's
+    // early GL_GREATER test, gbuffer_copy.frag's depth == 1 discard) reads them only where a
+    // surface was drawn this frame. Clearing the three RGBA32F textures cost llvmpipe 5-7 ms a
+    // frame at 1280x720 (Elephant, median of 5 frames, glFinish around it).
     const float one = 1.0f;
     glClearNamedFramebufferfv(gbuffer_fbo.get(), GL_DEPTH, 0, &one);
     glDisable(GL_BLEND);
@@ -888,6 +939,8 @@ struct Renderer::Impl {
           "#define FSS_OBJECT_DEFERRED 1\n#define FSS_FULLSCREEN_FAR 1\n" + object_defines());
     const GLuint sp = object_deferred_program.get();
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, shaded_fbo.get());
+    deferred_rect = objects_rect(vp, w, h);
+    scissor_objects(deferred_rect, false);
     bind_shadowing(sp, vp);
     bind_gbuffer_textures(sp, 3);
     glProgramUniform1i(sp, glGetUniformLocation(sp, "u_vertex_cached"), 0);
@@ -904,10 +957,11 @@ struct Renderer::Impl {
     glDepthMask(GL_TRUE);
     // The objects' depth into the target.
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
-    target_scissor.apply();
+    scissor_objects(deferred_rect, true);
     use_gbuffer_program(gbuffer_depth_program, "src/shading/gbuffer_depth.frag", 4);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glDrawArrays(GL_TRIANGLES, 0, 3);
+    target_scissor.apply();
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, offscreen ? GL_TRUE : GL_FALSE);
   }
 
@@ -919,7 +973,9 @@ struct Renderer::Impl {
     glDepthFunc(GL_EQUAL);
     glDepthMask(GL_FALSE);
     glBindVertexArray(empty_vao.get());
+    scissor_objects(deferred_rect, true);
     glDrawArrays(GL_TRIANGLES, 0, 3);
+    target_scissor.apply();
   }
 
   // The clusters of each object that can show to the camera at `vp` (clusters.h): back faces
@@ -1420,6 +1476,12 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
     shading::ClusteredMesh clustered = shading::build_clusters(item.mesh);
     s.objects.push_back(gl::upload_mesh(item.mesh, &clustered.indices));
     s.clusters.push_back(std::move(clustered.clusters));
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
+    for (const glm::vec3& p : item.mesh.positions) {
+      lo = glm::min(lo, p);
+      hi = glm::max(hi, p);
+    }
+    s.object_box.emplace_back(lo, hi);
     ++s.stats.mesh_uploads;
     const Closure closure = mesh_closure(item.mesh);
     s.cull.push_back(closure == Closure::Outward ? GL_BACK : closure == Closure::Inward ? GL_FRONT : 0);
