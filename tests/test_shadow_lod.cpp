@@ -868,6 +868,10 @@ TEST(ShadowRegion, SkippingTheLitReceiverChangesNoPixel) {
     EXPECT_EQ(full.visibility, culled.visibility);
     EXPECT_EQ(full.distance, culled.distance);
     EXPECT_EQ(full.composite, culled.composite);
+    // The receiver's mask and depth order too: beyond the region's window rectangle the
+    // receiver is drawn without the technique (renderer.cpp, draw_lit_receiver).
+    EXPECT_EQ(full.mask, culled.mask);
+    EXPECT_EQ(full.transmittance, culled.transmittance);
     // The view (4 m of a 4 m plane) holds lit receiver beyond the region: it did skip some.
     int lit = 0;
     for (std::size_t i = 0; i < full.shadow.size(); ++i) lit += full.mask[i] && full.shadow[i] == 0.0f;
