@@ -102,3 +102,40 @@ TEST(CoarseReceiver, RunsOnlyWhereItSparesWork) {
     EXPECT_FALSE(r.stats().coarse_receiver);
   }
 }
+
+// With the objects shaded deferred their G-buffer is drawn first, and the half-resolution
+// samples skip every sample whose four pixels show only objects (renderer.cpp, coarse_pass).
+// A receiver pixel beside a skipped sample runs the technique itself: the shadow may differ
+// from a frame that interpolated there by what the interpolation differs from the technique
+// (the bound of the test above), never at an exact end.
+TEST(CoarseReceiver, SamplesOnlyObjectsShowAreSkipped) {
+  fss::test::gl_context();
+  for (const char* technique : {"fuzzy", "sampled"}) {
+    // Seen from the side, the sphere hides part of its penumbra.
+    fss::Scene s_on = penumbra_scene(technique, true);
+    fss::test::view_sphere_from_the_side(s_on);
+    fss::Scene s_off = s_on;
+    s_off.render.deferred_objects = false;
+    fss::Renderer on(s_on), off(s_off);
+    const fss::Frame a = on.render(), b = off.render();
+    ASSERT_TRUE(on.stats().deferred_objects) << technique;
+    ASSERT_FALSE(off.stats().deferred_objects) << technique;
+    ASSERT_TRUE(on.stats().coarse_receiver && off.stats().coarse_receiver) << technique;
+    ASSERT_EQ(a.mask, b.mask) << technique;
+    float worst = 0.0f;
+    int differ = 0, ends_moved = 0;
+    for (std::size_t i = 0; i < a.shadow.size(); ++i) {
+      if (!b.mask[i]) continue;
+      const float d = std::abs(a.shadow[i] - b.shadow[i]);
+      worst = std::max(worst, d);
+      differ += d > 0.0f;
+      ends_moved += (b.shadow[i] == 0.0f || b.shadow[i] == 1.0f) && d > 0.0f;
+    }
+    std::printf("%s: %d pixels differ, by at most %.4f\n", technique, differ, worst);
+    // Skipped samples there were: pixels beside them ran the technique (measured: 6 for fuzzy,
+    // 4 for sampled), each within the agreement bound of the test above.
+    EXPECT_GT(differ, 0) << technique;
+    EXPECT_LT(worst, 1.0f / 16.0f + 0.01f) << technique;
+    EXPECT_EQ(ends_moved, 0) << technique;
+  }
+}

@@ -30,6 +30,11 @@ Scene deferred_scene(const std::string& technique, bool deferred) {
   bunny.position = {0.35f, 0.0f, -0.3f};
   s.objects.push_back(bunny);
   s.render.deferred_objects = deferred;
+  // The receiver's half-resolution samples skip the pixels only objects show where the
+  // G-buffer is drawn first (renderer.cpp, coarse_pass): the receiver's pixels around them then
+  // run the technique themselves, which a forward frame interpolates. Off here, so that the
+  // two paths' pictures compare to the byte; test_coarse_receiver.cpp checks the skip.
+  s.render.coarse_receiver = false;
   return s;
 }
 

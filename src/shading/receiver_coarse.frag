@@ -5,6 +5,10 @@
 // receiver.frag interpolates these where the four around a pixel agree and runs the technique
 // itself elsewhere (edges, contacts, the receiver's border), as mixed-resolution rendering
 // does (Yang, Sander and Lawrence 2008, "Geometry-aware framebuffer level of detail").
+// Drawn as the receiver's plane against the objects' depth where they are drawn first
+// (renderer.cpp, coarse_pass): tested before the shader, which writes no depth and never
+// discards, so that a block of samples only objects show runs nothing.
+layout(early_fragment_tests) in;
 uniform mat4 u_clip_to_world;  // inverse(proj * view)
 uniform vec2 u_full_size;      // the full-resolution picture, pixels
 uniform vec3 u_plane_point, u_plane_normal;

@@ -343,8 +343,10 @@ struct Renderer::Impl {
   gl::Program coarse_program;
   gl::Texture coarse_tex;
   gl::Texture coarse_parts;  // RG32UI, the same size: the parts each sample settled
+  gl::Texture coarse_depth;  // what keeps the samples off the pixels only objects show
   gl::Framebuffer coarse_fbo;
   int coarse_w = 0, coarse_h = 0;
+  gl::Program gbuffer_coarse_depth_program;
   bool history_counted = false;
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
   int photo_w = 0, photo_h = 0;
@@ -486,6 +488,7 @@ struct Renderer::Impl {
     vertex_cache_program = gl::Program();
     surface_cache_program = gl::Program();
     coarse_program = gl::Program();
+    gbuffer_coarse_depth_program = gl::Program();
   }
 
   // A variant of the `pass` ("object" or "receiver") shader, compiled on first use into
@@ -903,8 +906,9 @@ struct Renderer::Impl {
   // The deferred pass's first half: every object's seen surface into the G-buffer (one pass
   // over the triangles, which the forward path makes twice with its depth pre-pass), then its
   // depth into `target`, so that the receiver runs its technique only where it is seen.
-  void draw_gbuffer(GLuint target, int w, int h, const glm::mat4& vp, bool offscreen) {
+  void draw_gbuffer(int w, int h, const glm::mat4& vp) {
     ensure_gbuffer(w, h);
+    glViewport(0, 0, w, h);
     glDisable(GL_SCISSOR_TEST);  // the G-buffer is fss's own: whole
     const GLuint gp = pass_variant(object_gbuffer_program, "object", "GBUFFER");
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, gbuffer_fbo.get());
@@ -932,6 +936,14 @@ struct Renderer::Impl {
       draw_ranges(cluster_draws[i]);
     }
     glDisable(GL_CULL_FACE);
+  }
+
+  // The deferred pass's rest, after the receiver's half-resolution samples (which read the
+  // G-buffer's depth): the objects' pixels shaded, then their depth into `target`.
+  void shade_gbuffer(GLuint target, int w, int h, const glm::mat4& vp, bool offscreen) {
+    glDisable(GL_BLEND);
+    glEnable(GL_DEPTH_TEST);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     // Each seen object pixel shaded once: the fullscreen triangle at the far plane
     // (FSS_FULLSCREEN_FAR) passes the early depth test (GL_GREATER) only where the G-buffer's depth holds a surface, so the rest of
     // the picture runs no shader at all (llvmpipe runs a shader's every line over a block
@@ -1065,10 +1077,10 @@ struct Renderer::Impl {
            dear_technique();
   }
 
-  void coarse_pass(int w, int h, const glm::mat4& vp) {
+  void coarse_pass(int w, int h, const glm::mat4& vp, bool objects_drawn) {
     if (!coarse_program)
       coarse_program = gl::make_program(
-          {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+          {{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
            {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_coarse.frag", {.plane = true})}},
           std::string(kReceiverDefines) + "#define FSS_PART_MASKS 1\n");
     const int cw = (w + 1) / 2, ch = (h + 1) / 2;
@@ -1078,7 +1090,9 @@ struct Renderer::Impl {
       // The parts each sample settled (receiver_coarse.frag, o_parts): integers, so nearest.
       coarse_parts = gl::make_texture(GL_RG32UI, cw, ch);
       gl::set_filter_clamped(coarse_parts.get(), GL_NEAREST, GL_NEAREST);
-      coarse_fbo = gl::make_framebuffer({coarse_tex.get(), coarse_parts.get()}, 0, "coarse receiver", cw, ch);
+      coarse_depth = gl::make_texture(GL_DEPTH_COMPONENT32F, cw, ch);
+      coarse_fbo = gl::make_framebuffer({coarse_tex.get(), coarse_parts.get()}, coarse_depth.get(),
+                                        "coarse receiver", cw, ch);
       coarse_w = cw;
       coarse_h = ch;
     }
@@ -1095,14 +1109,38 @@ struct Renderer::Impl {
     const GLuint no_parts[4] = {0u, 0u, 0u, 0u};
     glClearNamedFramebufferuiv(coarse_fbo.get(), GL_COLOR, 1, no_parts);
     const glm::ivec4 box = coarse_box(cw, ch, vp);
-    if (box.z > box.x && box.w > box.y) draw_coarse(w, h, vp, box);
+    if (box.z <= box.x || box.w <= box.y) return;
+    // Where the objects' G-buffer is drawn already (the deferred pass), no sample is taken
+    // that no pixel of the receiver reads: each texel's depth is the farthest of the G-buffer's
+    // over the four pixels around its sample (gbuffer_coarse_depth.frag), and the samples are
+    // drawn as the receiver's plane, at its depth, GL_LESS against it: a sample runs only where
+    // the plane lies in front of one of those pixels' objects or where one shows none. A
+    // sample wrongly left out would only make the pixels around it run the technique
+    // themselves (receiver.frag: a shadow of -2 is a sample missed).
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(box.x, box.y, box.z - box.x, box.w - box.y);
+    if (objects_drawn) {
+      use_gbuffer_program(gbuffer_coarse_depth_program, "src/shading/gbuffer_coarse_depth.frag", 4);
+      glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+      glEnable(GL_DEPTH_TEST);
+      glDepthFunc(GL_ALWAYS);
+      glDepthMask(GL_TRUE);
+      glBindVertexArray(empty_vao.get());
+      glDrawArrays(GL_TRIANGLES, 0, 3);
+      glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+      glDepthFunc(GL_LESS);
+      glDepthMask(GL_FALSE);
+    }
+    draw_coarse(w, h, vp, box, objects_drawn);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
   }
 
-  void draw_coarse(int w, int h, const glm::mat4& vp, const glm::ivec4& box) {
+  void draw_coarse(int w, int h, const glm::mat4& vp, const glm::ivec4& box, bool depth_test) {
     const GLuint p = coarse_program.get();
     glEnable(GL_SCISSOR_TEST);
     glScissor(box.x, box.y, box.z - box.x, box.w - box.y);
-    glDisable(GL_DEPTH_TEST);
+    depth_test ? glEnable(GL_DEPTH_TEST) : glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);
     glDisable(GL_FRAMEBUFFER_SRGB);
@@ -1117,8 +1155,12 @@ struct Renderer::Impl {
     glProgramUniform3fv(p, glGetUniformLocation(p, "u_plane_point"), 1, glm::value_ptr(scene.receiver.point));
     glProgramUniform3fv(p, glGetUniformLocation(p, "u_plane_normal"), 1, glm::value_ptr(n));
     set_plane_uniforms(p);
-    glBindVertexArray(empty_vao.get());
-    glDrawArrays(GL_TRIANGLES, 0, 3);
+    set_model(p, motion.size());  // the receiver never moves: identity
+    // The receiver's plane (its window depth for the test above); receiver_coarse.frag finds
+    // each sample's point on it from the camera ray, and says "no sample" off its rectangle.
+    glBindVertexArray(receiver.vao.get());
+    glDrawElements(GL_TRIANGLES, receiver.index_count, GL_UNSIGNED_INT, nullptr);
+    glDisable(GL_DEPTH_TEST);
     glDisable(GL_SCISSOR_TEST);
   }
 
@@ -1293,11 +1335,15 @@ struct Renderer::Impl {
     const bool use_history = surface_cached && scene.receiver.enabled && !receiver_cache.valid();
     const bool coarse = coarse_receiver() && !receiver_cache.valid() && !use_history;
     stats.coarse_receiver = coarse;
-    if (coarse) {
-      coarse_pass(w, h, vp);
-      glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
-      glEnable(GL_FRAMEBUFFER_SRGB);
-    }
+    // The objects' surfaces first where they are shaded deferred (their G-buffer is fss's
+    // own): the receiver's half-resolution samples then skip what only objects show.
+    select_camera_clusters(vp);
+    const bool all_cached = surface_cached && receiver_cache.valid();
+    const bool deferred = deferred_objects(target, offscreen, surface_cached, use_history);
+    stats.deferred_objects = deferred;
+    if (deferred) draw_gbuffer(w, h, vp);
+    if (coarse) coarse_pass(w, h, vp, deferred);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
     glViewport(0, 0, w, h);
     target_scissor.apply();  // from here on the passes draw into the target
     // Whatever colour mask a caller left (draw(); the guard puts it back): the background
@@ -1349,11 +1395,7 @@ struct Renderer::Impl {
     // triangles): maps re-rendered, hard 244 -> 126 ms, sampled 345 -> 305; maps reused, hard
     // 257 -> 94, sampled 314 -> 129, fuzzy 310 -> 152 (docs/benchmarks.md). The Elephant (39K)
     // keeps it: leaving it out there cost sampled 3-12%.
-    select_camera_clusters(vp);
-    const bool all_cached = surface_cached && receiver_cache.valid();
-    const bool deferred = deferred_objects(target, offscreen, surface_cached, use_history);
-    stats.deferred_objects = deferred;
-    if (deferred) draw_gbuffer(target, w, h, vp, offscreen);
+    if (deferred) shade_gbuffer(target, w, h, vp, offscreen);
     const bool prepass = !deferred && (use_history ||
                          stats.scene_triangles * 2 <= static_cast<std::size_t>(w) * h ||
                          (!all_cached && !one_lookup_a_part()));
