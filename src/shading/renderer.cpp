@@ -859,7 +859,7 @@ struct Renderer::Impl {
     bind_gbuffer_textures(program.get(), textures);
   }
 
-  // The window rectangle (x, y, width, height) of a w x h target that every object's box,
+  // The window rectangle (x0, y0, x1, y1) of a w x h target that every object's box,
   // where its motion puts it, projects into at `vp`, a pixel of margin around it; the whole
   // target when a corner lies behind the eye. The deferred pass's fullscreen draws run over
   // it only: llvmpipe runs a fullscreen shader that writes gl_FragDepth (the depth copy, the
@@ -887,14 +887,14 @@ struct Renderer::Impl {
                                     glm::vec2(0.0f), size);
     const glm::vec2 x1 = glm::clamp(glm::ceil((glm::clamp(hi, -2.0f, 2.0f) * 0.5f + 0.5f) * size) + 1.0f,
                                     glm::vec2(0.0f), size);
-    return glm::ivec4(x0.x, x0.y, x1.x - x0.x, x1.y - x0.y);
+    return glm::ivec4(x0.x, x0.y, x1.x, x1.y);
   }
 
-  // The scissor set to `rect` (objects_rect), within a caller's own (target_scissor) when
-  // `target` is its framebuffer.
-  void scissor_objects(const glm::ivec4& rect, bool target) const {
-    glm::ivec2 a(rect.x, rect.y), b(rect.x + rect.z, rect.y + rect.w);
-    if (target && target_scissor.enabled) {
+  // The scissor set to the window rectangle `box` (x0, y0, x1, y1), within a caller's own
+  // (target_scissor) when `in_target`: the pass draws into the caller's framebuffer.
+  void scissor_box(const glm::ivec4& box, bool in_target) const {
+    glm::ivec2 a(box.x, box.y), b(box.z, box.w);
+    if (in_target && target_scissor.enabled) {
       const ScissorState& c = target_scissor;
       a = glm::max(a, glm::ivec2(c.box[0], c.box[1]));
       b = glm::min(b, glm::ivec2(c.box[0] + c.box[2], c.box[1] + c.box[3]));
@@ -956,7 +956,7 @@ struct Renderer::Impl {
     const GLuint sp = object_deferred_program.get();
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, shaded_fbo.get());
     deferred_rect = objects_rect(vp, w, h);
-    scissor_objects(deferred_rect, false);
+    scissor_box(deferred_rect, false);
     bind_shadowing(sp, vp);
     bind_gbuffer_textures(sp, 3);
     glProgramUniform1i(sp, glGetUniformLocation(sp, "u_vertex_cached"), 0);
@@ -973,7 +973,7 @@ struct Renderer::Impl {
     glDepthMask(GL_TRUE);
     // The objects' depth into the target.
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
-    scissor_objects(deferred_rect, true);
+    scissor_box(deferred_rect, true);
     use_gbuffer_program(gbuffer_depth_program, "src/shading/gbuffer_depth.frag", 4);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -989,7 +989,7 @@ struct Renderer::Impl {
     glDepthFunc(GL_EQUAL);
     glDepthMask(GL_FALSE);
     glBindVertexArray(empty_vao.get());
-    scissor_objects(deferred_rect, true);
+    scissor_box(deferred_rect, true);
     glDrawArrays(GL_TRIANGLES, 0, 3);
     target_scissor.apply();
   }
@@ -1226,19 +1226,6 @@ struct Renderer::Impl {
     return coarse_box(w, h, vp);
   }
 
-  // The scissor set to the window rectangle `box` (x0, y0, x1, y1), within a caller's own
-  // (target_scissor).
-  void scissor_target(const glm::ivec4& box) const {
-    glm::ivec2 a(box.x, box.y), b(box.z, box.w);
-    if (target_scissor.enabled) {
-      const ScissorState& c = target_scissor;
-      a = glm::max(a, glm::ivec2(c.box[0], c.box[1]));
-      b = glm::min(b, glm::ivec2(c.box[0] + c.box[2], c.box[1] + c.box[3]));
-    }
-    glEnable(GL_SCISSOR_TEST);
-    glScissor(a.x, a.y, std::max(0, b.x - a.x), std::max(0, b.y - a.y));
-  }
-
   // The plane receiver where it is lit (receiver_lit.frag): the four bands of the target
   // around `box`, its depth and AOV only. On llvmpipe the technique's receiver shader ran its
   // every line over these pixels too (the bench's Elephant at 1280x720, median of 5 frames:
@@ -1259,7 +1246,7 @@ struct Renderer::Impl {
                                  {box.z, box.y, w, box.w}};
     for (const glm::ivec4& band : bands) {
       if (band.z <= band.x || band.w <= band.y) continue;
-      scissor_target(band);
+      scissor_box(band, true);
       glDrawElements(GL_TRIANGLES, receiver.index_count, GL_UNSIGNED_INT, nullptr);
     }
     glColorMaski(0, GL_TRUE, GL_TRUE, GL_TRUE, offscreen ? GL_TRUE : GL_FALSE);
@@ -1446,7 +1433,7 @@ struct Renderer::Impl {
       if (shading_box != glm::ivec4(0, 0, w, h)) draw_lit_receiver(shading_box, w, h, vp, offscreen);
       for (const GLuint rp : {settle_rp, main_rp}) {
         if (rp == 0) continue;
-        scissor_target(shading_box);
+        scissor_box(shading_box, true);
         bind_shadowing(rp, vp);
         set_model(rp, motion.size());  // the receiver never moves: identity
         set_plane_uniforms(rp);
