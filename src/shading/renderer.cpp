@@ -904,8 +904,8 @@ struct Renderer::Impl {
   }
 
   // The deferred pass's first half: every object's seen surface into the G-buffer (one pass
-  // over the triangles, which the forward path makes twice with its depth pre-pass), then its
-  // depth into `target`, so that the receiver runs its technique only where it is seen.
+  // over the triangles, which the forward path makes twice with its depth pre-pass), before
+  // the receiver's half-resolution samples, which skip what only objects show (coarse_pass).
   void draw_gbuffer(int w, int h, const glm::mat4& vp) {
     ensure_gbuffer(w, h);
     glViewport(0, 0, w, h);
@@ -939,7 +939,8 @@ struct Renderer::Impl {
   }
 
   // The deferred pass's rest, after the receiver's half-resolution samples (which read the
-  // G-buffer's depth): the objects' pixels shaded, then their depth into `target`.
+  // G-buffer's depth): the objects' pixels shaded, then their depth into `target`, so that the
+  // receiver runs its technique only where it is seen.
   void shade_gbuffer(GLuint target, int w, int h, const glm::mat4& vp, bool offscreen) {
     glDisable(GL_BLEND);
     glEnable(GL_DEPTH_TEST);
