@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <limits>
 #include <map>
 #include <utility>
 
@@ -869,7 +868,6 @@ struct Renderer::Impl {
     glm::vec2 lo(1e30f), hi(-1e30f);
     for (std::size_t i = 0; i < object_box.size(); ++i) {
       const auto& [a, b] = object_box[i];
-      if (a.x > b.x) continue;  // no vertices
       const glm::mat4 to_clip = vp * motion[i];
       for (int k = 0; k < 8; ++k) {
         const glm::vec3 corner((k & 1) ? b.x : a.x, (k & 2) ? b.y : a.y, (k & 4) ? b.z : a.z);
@@ -1132,15 +1130,15 @@ struct Renderer::Impl {
       glDepthFunc(GL_LESS);
       glDepthMask(GL_FALSE);
     }
-    draw_coarse(w, h, vp, box, objects_drawn);
+    draw_coarse(w, h, vp, objects_drawn);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
   }
 
-  void draw_coarse(int w, int h, const glm::mat4& vp, const glm::ivec4& box, bool depth_test) {
+  // receiver_coarse.frag over the bound level, within the scissor coarse_pass set (the
+  // shadow region's coarse texels).
+  void draw_coarse(int w, int h, const glm::mat4& vp, bool depth_test) {
     const GLuint p = coarse_program.get();
-    glEnable(GL_SCISSOR_TEST);
-    glScissor(box.x, box.y, box.z - box.x, box.w - box.y);
     depth_test ? glEnable(GL_DEPTH_TEST) : glDisable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
     glDisable(GL_CULL_FACE);
@@ -1564,12 +1562,7 @@ Renderer::Renderer(PreparedScene prepared) : impl_(std::make_unique<Impl>()) {
     shading::ClusteredMesh clustered = shading::build_clusters(item.mesh);
     s.objects.push_back(gl::upload_mesh(item.mesh, &clustered.indices));
     s.clusters.push_back(std::move(clustered.clusters));
-    glm::vec3 lo(std::numeric_limits<float>::max()), hi(std::numeric_limits<float>::lowest());
-    for (const glm::vec3& p : item.mesh.positions) {
-      lo = glm::min(lo, p);
-      hi = glm::max(hi, p);
-    }
-    s.object_box.emplace_back(lo, hi);
+    s.object_box.emplace_back(item.mesh.min_corner(), item.mesh.max_corner());
     ++s.stats.mesh_uploads;
     const Closure closure = mesh_closure(item.mesh);
     s.cull.push_back(closure == Closure::Outward ? GL_BACK : closure == Closure::Inward ? GL_FRONT : 0);
