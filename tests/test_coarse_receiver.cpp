@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "fss/renderer.h"
 #include "test_util.h"
 
@@ -16,8 +18,11 @@ namespace {
 // A sphere over the plane under a wide light, seen from above and aside in perspective (the
 // half-resolution pass intersects the camera's rays with the plane), with a penumbra tens of
 // pixels wide around a contact-free umbra.
-fss::Scene penumbra_scene(const std::string& technique, bool coarse) {
+fss::Scene penumbra_scene(const std::string& technique, bool coarse, int width = 160,
+                          int height = 160) {
   fss::Scene s = fss::test::sphere_wide_penumbra(160, technique);
+  s.render.width = width;
+  s.render.height = height;
   s.render.coarse_receiver = coarse;
   return s;
 }
@@ -29,13 +34,20 @@ fss::Scene penumbra_scene(const std::string& technique, bool coarse) {
 // answer lies among theirs but for the steps of 16 averaged maps, 1/16 each, which the
 // interpolation smooths: 0.047 measured for sampled, 0.013 for fuzzy), very little on average
 // (0.0014 and 0.0003), and not at all where the per-pixel technique is exactly lit or exactly
-// umbra with the same answer all around.
+// umbra with the same answer all around. Odd sizes too, where the half-resolution picture is
+// half a texel wider than half the picture.
 TEST(CoarseReceiver, AgreesWithThePerPixelTechniqueAndKeepsTheEnds) {
   fss::test::gl_context();
-  for (const char* technique : {"fuzzy", "sampled", "fuzzy:4"}) {
-    const bool four = std::string(technique) == "fuzzy:4";
-    fss::Scene s_on = penumbra_scene(four ? "fuzzy" : technique, true);
-    fss::Scene s_off = penumbra_scene(four ? "fuzzy" : technique, false);
+  struct Case {
+    const char* technique;
+    int width, height;
+  };
+  for (const Case& c : {Case{"fuzzy", 160, 160}, Case{"sampled", 160, 160}, Case{"fuzzy:4", 160, 160},
+                        Case{"fuzzy", 161, 159}, Case{"sampled", 161, 159}}) {
+    const std::string technique = fmt::format("{} {}x{}", c.technique, c.width, c.height);
+    const bool four = std::string(c.technique) == "fuzzy:4";
+    fss::Scene s_on = penumbra_scene(four ? "fuzzy" : c.technique, true, c.width, c.height);
+    fss::Scene s_off = penumbra_scene(four ? "fuzzy" : c.technique, false, c.width, c.height);
     if (four) s_on.lights[0].parts = s_off.lights[0].parts = 4;
     fss::Renderer on(s_on), off(s_off);
     const fss::Frame a = on.render(), b = off.render();
@@ -67,12 +79,19 @@ TEST(CoarseReceiver, AgreesWithThePerPixelTechniqueAndKeepsTheEnds) {
         EXPECT_EQ(a.visibility[i], b.visibility[i]) << technique << " at " << x << "," << y;
       }
     const double rms = std::sqrt(sum / (w * h));
-    std::printf("%s: %d penumbra pixels, %d ends, largest difference %.4f, rms %.5f\n", technique,
+    std::printf("%s: %d penumbra pixels, %d ends, largest difference %.4f, rms %.5f\n", technique.c_str(),
                 penumbra, ends, worst, rms);
     EXPECT_GT(penumbra, 1000) << technique;  // a penumbra wide enough to interpolate across
     EXPECT_GT(ends, 2000) << technique;
     EXPECT_LT(worst, 1.0f / 16.0f + 0.01f) << technique;
     EXPECT_LT(rms, 0.004) << technique;
+    // The default's penumbra has no steps, so the interpolation is off only by its curvature
+    // (0.013 and rms 0.0003 to 0.0004 measured, odd sizes included). A lookup that drifted
+    // half a texel over an odd width made 0.036 and 0.0008.
+    if (std::string(c.technique).rfind("fuzzy", 0) == 0) {
+      EXPECT_LT(worst, 0.025f) << technique;
+      EXPECT_LT(rms, 0.0006) << technique;
+    }
   }
 }
 

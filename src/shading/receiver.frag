@@ -29,11 +29,18 @@ layout(location = 1) out vec4 o_aov;  // shadow, visibility, distance, mask
 // receiver (a shadow of -2 says one did not) and their shadows differ by at most
 // u_coarse_tolerance; the technique runs here otherwise.
 uniform sampler2D u_coarse_tex;
-uniform vec2 u_full_size;
 uniform float u_coarse_tolerance;
+// Where this pixel lies among the samples: sample (i, j) is taken at the corner of pixels
+// (2i + 1, 2j + 1) (receiver_coarse.frag), so pixel coordinate x is texel coordinate x / 2.
+// Divided by the texture's own size, ceil(w / 2), not half the picture's: for an odd width
+// the two differ, and the lookup drifted by up to half a texel towards the far edge (161x159:
+// rms against the per-pixel technique 0.0008, twice 160x160's; tests/test_coarse_receiver.cpp).
+vec2 fss_coarse_uv() {
+  return gl_FragCoord.xy / (2.0 * vec2(textureSize(u_coarse_tex, 0)));
+}
 // The coarse samples' answer here, when they agree (above), interpolated bilinearly.
 bool fss_from_coarse(out float shadow, out float visibility, out float distance) {
-  vec2 uv = gl_FragCoord.xy / u_full_size;
+  vec2 uv = fss_coarse_uv();
   vec4 s = textureGather(u_coarse_tex, uv, 0);
   float lo = min(min(s.x, s.y), min(s.z, s.w)), hi = max(max(s.x, s.y), max(s.z, s.w));
   if (lo < 0.0 || hi - lo > u_coarse_tolerance) return false;  // a sample missed, or no agreement
@@ -55,7 +62,7 @@ bool fss_from_coarse(out float shadow, out float visibility, out float distance)
 // settle").
 uniform usampler2D u_coarse_parts;
 void fss_skip_settled_parts() {
-  vec2 uv = gl_FragCoord.xy / u_full_size;
+  vec2 uv = fss_coarse_uv();
   uvec4 lit = textureGather(u_coarse_parts, uv, 0), blocked = textureGather(u_coarse_parts, uv, 1);
   fss_skip_lit = lit.x & lit.y & lit.z & lit.w;
   fss_skip_blocked = blocked.x & blocked.y & blocked.z & blocked.w;

@@ -1445,8 +1445,6 @@ struct Renderer::Impl {
           glBindTextureUnit(kReceiverCacheUnit, coarse_tex.get());
           glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_parts"), kCoarsePartsUnit);
           glBindTextureUnit(kCoarsePartsUnit, coarse_parts.get());
-          glProgramUniform2f(rp, glGetUniformLocation(rp, "u_full_size"), static_cast<float>(w),
-                             static_cast<float>(h));
           glProgramUniform1f(rp, glGetUniformLocation(rp, "u_coarse_tolerance"), kCoarseTolerance);
         }
         if (receiver_history) history.set_uniforms(rp, vp, proj);
