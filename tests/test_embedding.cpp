@@ -4,7 +4,9 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -198,6 +200,58 @@ TEST(Embedding, CallersFramebufferWithoutDepthGetsTheSameComposite) {
   Renderer d(s);
   d.draw(t.fbo, size, size, true);
   EXPECT_LE(worst_difference(t.color, size, offscreen), 1);
+  EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
+}
+
+// A caller's target of another size than the scene's: the photo (kept at the scene's size) is
+// stretched over it, each pixel sampling it at its own place. A photo of two flat halves, and a
+// target twice the scene's size: where the frame is flat 2 pixels all round, the target's 2x2
+// pixels over it are the frame's, give or take a code value (sRGB decode and encode).
+TEST(Embedding, TargetOfAnotherSizeStretchesThePhoto) {
+  test::gl_context();
+  const int size = 64;
+  Scene s = test::sphere_over_plane(size, 0.5f, 0.25f, 0.8f, 16, "fuzzy");
+  std::vector<std::uint8_t> photo(size * size * 3);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const bool left = x < size / 2;
+      std::uint8_t* p = &photo[3 * (y * size + x)];
+      p[0] = left ? 40 : 200;
+      p[1] = left ? 80 : 150;
+      p[2] = left ? 120 : 100;
+    }
+  Renderer r(s);
+  r.set_background(photo.data(), size, size);
+  const Frame frame = r.render();
+  const int big = 2 * size;
+  CallerTarget t(big, big);
+  Renderer d(s);
+  d.set_background(photo.data(), size, size);
+  d.draw(t.fbo, big, big, true);
+  std::vector<std::uint8_t> rgba(big * big * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glGetTextureImage(t.color, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.size()), rgba.data());
+  int flat = 0, worst = 0, photo_pixels = 0;
+  for (int y = 2; y + 2 < size; ++y)
+    for (int x = 2; x + 2 < size; ++x) {
+      const std::uint8_t* f = &frame.composite[3 * (y * size + x)];
+      bool same = true;
+      for (int dy = -2; same && dy <= 2; ++dy)
+        for (int dx = -2; same && dx <= 2; ++dx)
+          same = std::equal(f, f + 3, &frame.composite[3 * ((y + dy) * size + x + dx)]);
+      if (!same) continue;
+      ++flat;
+      photo_pixels += std::equal(f, f + 3, &photo[3 * (y * size + x)]);
+      for (int sy = 0; sy < 2; ++sy)
+        for (int sx = 0; sx < 2; ++sx)
+          for (int c = 0; c < 3; ++c) {
+            const int gy = big - 1 - (2 * y + sy);  // GL rows bottom up
+            worst = std::max(worst, std::abs(rgba[4 * (gy * big + 2 * x + sx) + c] - f[c]));
+          }
+    }
+  EXPECT_GT(flat, size * size / 2);
+  EXPECT_GT(photo_pixels, size * size / 4);  // the lit photo itself, on both halves
+  EXPECT_LE(worst, 1);
   EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
 }
 

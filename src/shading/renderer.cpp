@@ -285,6 +285,7 @@ struct Renderer::Impl {
   std::vector<std::shared_ptr<const CasterLod>> caster_lod_sources;
   gl::GpuMesh receiver;
   gl::Program receiver_program, object_program, background_program, depth_program;
+  gl::Program background_exact_program;  // background.frag, FSS_BACKGROUND_EXACT
   // The deferred object pass (object.frag's FSS_OBJECT_GBUFFER and FSS_OBJECT_DEFERRED,
   // gbuffer_depth.frag) and its surfaces: world position, normal, albedo (RGBA32F: the forward
   // pass's floats exactly) and depth.
@@ -480,6 +481,10 @@ struct Renderer::Impl {
     object_lattice_composite_program = gl::Program();
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
+    background_exact_program =
+        gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+                          {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}},
+                         "#define FSS_BACKGROUND_EXACT 1\n");
     depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                       {GL_FRAGMENT_SHADER, {"src/shading/depth_only.frag"}}});
     // Compiled on the first fill (ensure_cache_programs): a still never needs them.
@@ -1352,10 +1357,13 @@ struct Renderer::Impl {
       if (background) {
         glDisable(GL_DEPTH_TEST);
         glDisable(GL_BLEND);
-        glUseProgram(background_program.get());
+        // The photo is kept at the scene's size: where the caller's target has that size too,
+        // each pixel takes its own texel (background.frag).
+        const GLuint bp = photo_w == w && photo_h == h ? background_exact_program.get()
+                                                       : background_program.get();
+        glUseProgram(bp);
         glBindTextureUnit(0, photo.get());
-        glProgramUniform1i(background_program.get(),
-                           glGetUniformLocation(background_program.get(), "u_photo"), 0);
+        glProgramUniform1i(bp, glGetUniformLocation(bp, "u_photo"), 0);
         glBindVertexArray(empty_vao.get());
         glDrawArrays(GL_TRIANGLES, 0, 3);
       }
