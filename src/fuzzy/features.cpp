@@ -347,15 +347,20 @@ const std::vector<Feature>& features() {
             nd = fss_normalised_distance(i, fss_linear_depth(i, bounds.y), zr);
           } else {
             mat2 rot = fss_part_rotation(angle, i);
-            bool detected = fss_first_round(i, uv, ref, dzduv, search, sc, rot, size, kFirst);
 #if FSS_PART_COUNT >= 8
-            if (detected) pending |= 1u << uint(i - base);
+            if (fss_first_round(i, uv, ref, dzduv, search, sc, rot, size, kFirst))
+              pending |= 1u << uint(i - base);
 #else
             // With fewer parts the block's lanes keep most of them busy: taken at once (a second
-            // loop made the 4-part main pass a few ms dearer, its lookups recomputed).
-            if (detected)
-              v = fss_smooth_part(i, uv, ref, zr, dzduv, search, sc, rot, size, cap, angle, kFirst,
-                                  kSearch, kFilter, nd);
+            // loop made the 4-part main pass a few ms dearer, its lookups recomputed). Their
+            // search is its own first round: it stops after kFirst taps where none met a
+            // blocker in the map, and then the part is lit, as a first round that found none
+            // made it; one that found only the edge texels past the map also ended lit. Until
+            // 2026-12-25 a first round ran before it all the same, and a part it found a blocker
+            // for took its kFirst taps twice (main pass 3-5 ms shorter without, 4 parts, bench
+            // meshes, paired; the pictures the same to the byte).
+            v = fss_smooth_part(i, uv, ref, zr, dzduv, search, sc, rot, size, cap, angle, kFirst,
+                                kSearch, kFilter, nd);
 #endif
           }
         }
