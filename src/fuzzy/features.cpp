@@ -44,23 +44,24 @@ mat2 fss_part_rotation(float angle, int i) {
 // search in two rounds"). It only asks whether any of its taps meets a blocker (the
 // nearest texel, one fetch and one compare a tap): what finds a blocker is where the
 // taps lie over the disk, not a texel more beside each (receiver penumbra RMSE
-// within 0.0001 against 2x2 taps on the meshes and the analytic scenes). A tap past
-// the map's edge reads the edge texel, which may detect a caster there; the search
-// then leaves it out as out of bounds.
-bool fss_first_round(int i, vec2 uv, float ref, vec2 dzduv, float search, vec2 sc, mat2 rot,
-                     vec2 size, int kFirst) {
-  bool detected = false;
+// within 0.0001 against 2x2 taps on the meshes and the analytic scenes). Its taps are
+// the search's first kFirst (fss_smooth_part): the window depth of the nearest blocker
+// among them (the largest; -1 where none blocks) is what the search goes on from. A tap
+// past the map's edge blocks nothing, as in the search (fss_nearest_blocks).
+float fss_first_round(int i, vec2 uv, float ref, vec2 dzduv, float search, vec2 sc, mat2 rot,
+                      vec2 size, int kFirst) {
+  float dmax = -1.0;
   for (int k = 0; k < kFirst; ++k) {
     vec2 o = (sc + rot * fss_poisson[k] * search) / size;
-    float d = textureLod(fss_shadow_maps, vec3(uv + o, float(i)), 0.0).r;  // nearest
-    detected = detected || d < ref + dot(dzduv, o);
+    float d;
+    if (fss_nearest_blocks(i, uv + o, ref + dot(dzduv, o), d)) dmax = max(dmax, d);
   }
-  return detected;
+  return dmax;
 }
 
 float fss_smooth_part(int i, vec2 uv, float ref, float zr, vec2 dzduv, float search, vec2 sc,
                       mat2 rot, vec2 size, float cap, float angle, int kFirst, int kSearch,
-                      int kFilter, out float nd) {
+                      int kFilter, float first_d, out float nd) {
   FssPart part = fss_parts[i];
   float s = part.color.w;
   bool persp = part.origin.w == 1.0;
@@ -136,9 +137,13 @@ float fss_smooth_part(int i, vec2 uv, float ref, float zr, vec2 dzduv, float sea
   if (found) zb = fss_linear_depth(i, d_rel);
 #else
   // Nearest-texel taps, as with fewer parts: 16 parts, main pass 13-15% cheaper on the
-  // analytic scenes, 7-10% on the meshes, receiver penumbra RMSE within 0.0002.
-  for (int k = 0; k < kSearch; ++k) {
-    if (k == kFirst && !found) break;
+  // analytic scenes, 7-10% on the meshes, receiver penumbra RMSE within 0.0002. It goes on
+  // from the first round (fss_first_round), whose taps were its first kFirst and whose nearest
+  // blocker is first_d: the largest linear depth is that of the largest window depth, the
+  // linear depth rising with it.
+  found = first_d >= 0.0;
+  if (found) zb = fss_linear_depth(i, first_d);
+  for (int k = kFirst; k < kSearch; ++k) {
     vec2 o = (sc + rot * fss_poisson[k] * search) / size;
     found = fss_blocker_nearest(i, uv + o, ref + dot(dzduv, o), zb) || found;
   }
@@ -288,6 +293,9 @@ const std::vector<Feature>& features() {
   for (int base = 0; base < fss_part_count; base += 32) {
     int end = min(base + 32, fss_part_count);
     uint pending = 0u;  // bit i - base: part i's search and filter are still to run
+#if FSS_PART_COUNT >= 8
+    float first_d[32];  // a pending part's first-round blocker (fss_first_round)
+#endif
     for (int i = base; i < end; ++i) {
       float w = fss_parts[i].forward.w;
       float v = 1.0;
@@ -348,8 +356,8 @@ const std::vector<Feature>& features() {
           } else {
             mat2 rot = fss_part_rotation(angle, i);
 #if FSS_PART_COUNT >= 8
-            if (fss_first_round(i, uv, ref, dzduv, search, sc, rot, size, kFirst))
-              pending |= 1u << uint(i - base);
+            first_d[i - base] = fss_first_round(i, uv, ref, dzduv, search, sc, rot, size, kFirst);
+            if (first_d[i - base] >= 0.0) pending |= 1u << uint(i - base);
 #else
             // With fewer parts the block's lanes keep most of them busy: taken at once (a second
             // loop made the 4-part main pass a few ms dearer, its lookups recomputed). Their
@@ -360,7 +368,7 @@ const std::vector<Feature>& features() {
             // for took its kFirst taps twice (main pass 3-5 ms shorter without, 4 parts, bench
             // meshes, paired; the pictures the same to the byte).
             v = fss_smooth_part(i, uv, ref, zr, dzduv, search, sc, rot, size, cap, angle, kFirst,
-                                kSearch, kFilter, nd);
+                                kSearch, kFilter, -1.0, nd);
 #endif
           }
         }
@@ -388,7 +396,7 @@ const std::vector<Feature>& features() {
       fss_part_lookup(i, P, N, size, uv, ref, zr, dzduv);
       float search = fss_search_radius(i, zr, cap, sc);
       float v = fss_smooth_part(i, uv, ref, zr, dzduv, search, sc, fss_part_rotation(angle, i),
-                                size, cap, angle, kFirst, kSearch, kFilter, nd);
+                                size, cap, angle, kFirst, kSearch, kFilter, first_d[i - base], nd);
 #ifdef FSS_PART_MASKS
       if (i < 32 && v == 1.0) fss_parts_lit |= 1u << uint(i);
       if (i < 32 && v == 0.0) fss_parts_blocked |= 1u << uint(i);
