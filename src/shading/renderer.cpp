@@ -481,10 +481,7 @@ struct Renderer::Impl {
     object_lattice_composite_program = gl::Program();
     background_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
                                            {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}});
-    background_exact_program =
-        gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
-                          {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}},
-                         "#define FSS_BACKGROUND_EXACT 1\n");
+    background_exact_program = gl::Program();  // compiled on the first draw() that needs it
     depth_program = gl::make_program({{GL_VERTEX_SHADER, {"src/shading/surface.vert"}},
                                       {GL_FRAGMENT_SHADER, {"src/shading/depth_only.frag"}}});
     // Compiled on the first fill (ensure_cache_programs): a still never needs them.
@@ -1359,8 +1356,13 @@ struct Renderer::Impl {
         glDisable(GL_BLEND);
         // The photo is kept at the scene's size: where the caller's target has that size too,
         // each pixel takes its own texel (background.frag).
-        const GLuint bp = photo_w == w && photo_h == h ? background_exact_program.get()
-                                                       : background_program.get();
+        const bool exact = photo_w == w && photo_h == h;
+        if (exact && !background_exact_program)
+          background_exact_program =
+              gl::make_program({{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+                                {GL_FRAGMENT_SHADER, {"src/shading/background.frag"}}},
+                               "#define FSS_BACKGROUND_EXACT 1\n");
+        const GLuint bp = exact ? background_exact_program.get() : background_program.get();
         glUseProgram(bp);
         glBindTextureUnit(0, photo.get());
         glProgramUniform1i(bp, glGetUniformLocation(bp, "u_photo"), 0);
