@@ -133,6 +133,8 @@ TEST(CoarseReceiver, SamplesOnlyObjectsShowAreSkipped) {
     // Seen from the side, the sphere hides part of its penumbra.
     fss::Scene s_on = penumbra_scene(technique, true);
     fss::test::view_sphere_from_the_side(s_on);
+    // The objects' own samples off (test_coarse_objects.cpp): only the receiver's compare.
+    s_on.render.coarse_objects = false;
     fss::Scene s_off = s_on;
     s_off.render.deferred_objects = false;
     fss::Renderer on(s_on), off(s_off);

@@ -35,6 +35,9 @@ Scene deferred_scene(const std::string& technique, bool deferred) {
   // run the technique themselves, which a forward frame interpolates. Off here, so that the
   // two paths' pictures compare to the byte; test_coarse_receiver.cpp checks the skip.
   s.render.coarse_receiver = false;
+  // The same for the objects' own samples (render.coarse_objects), which interpolate between
+  // pixels; test_coarse_objects.cpp bounds what that changes.
+  s.render.coarse_objects = false;
   return s;
 }
 

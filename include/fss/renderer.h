@@ -94,6 +94,9 @@ struct RenderStats {
   // The last frame's plane receiver ran its technique at half resolution first
   // (render.coarse_receiver): a technique dearer than a few lookups a point, maps just drawn.
   bool coarse_receiver = false;
+  // The objects ran the technique at half resolution first (render.coarse_objects): a
+  // technique dearer than a few lookups a point, the objects shaded deferred (maps just drawn).
+  bool coarse_objects = false;
   int parts = 0;                      // number of shadow maps (n)
   int shadow_map_size = 0;            // side of each map, texels (after the memory cap)
   // Texels used: the mean over the parts of the fraction of a map that the casters' projected

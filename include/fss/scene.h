@@ -55,6 +55,12 @@ struct RenderOptions {
   // elsewhere (narrow penumbrae, contacts, edges; docs/rendering.md, "The receiver at half
   // resolution"). false: every receiver pixel runs the technique.
   bool coarse_receiver = true;
+  // The same for the objects while they are shaded deferred (a still, no MSAA), for a
+  // technique dearer than 1024 lookups a point (the default fuzzy with 16 parts): samples at
+  // half resolution from their G-buffer, each pixel interpolating the four around it where
+  // they lie on its own surface and agree to within 1/4 (docs/rendering.md, "The objects at
+  // half resolution"). false: every object pixel runs the technique.
+  bool coarse_objects = true;
   // The camera pass hands the GL only the objects' clusters of triangles (at most 124 each)
   // that meet the view frustum and, on a closed mesh, are not all turned away from the eye
   // (docs/rendering.md, "Clusters"). The picture is the same; false draws every triangle.

@@ -244,7 +244,13 @@ Framebuffer make_framebuffer(std::initializer_list<GLuint> colors, GLuint depth,
     glNamedFramebufferTexture(id, attachment, c, 0);
     buffers.push_back(attachment);
   }
-  if (depth) glNamedFramebufferTexture(id, GL_DEPTH_ATTACHMENT, depth, 0);
+  if (depth) {
+    // A depth texture with a stencil is both attachments.
+    GLint format = 0;
+    glGetTextureLevelParameteriv(depth, 0, GL_TEXTURE_INTERNAL_FORMAT, &format);
+    const bool stencil = format == GL_DEPTH32F_STENCIL8 || format == GL_DEPTH24_STENCIL8;
+    glNamedFramebufferTexture(id, stencil ? GL_DEPTH_STENCIL_ATTACHMENT : GL_DEPTH_ATTACHMENT, depth, 0);
+  }
   glNamedFramebufferDrawBuffers(id, static_cast<GLsizei>(buffers.size()), buffers.data());
   if (glCheckNamedFramebufferStatus(id, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw RuntimeError(fmt::format("{} framebuffer ({} x {}) is incomplete", what, w, h));

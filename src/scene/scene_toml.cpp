@@ -398,7 +398,7 @@ class SceneReader {
     static constexpr std::string_view kCommon[] = {
         "width", "height", "technique", "ambient", "shadow_map_size", "bias_slope",
         "bias_constant", "normal_offset", "shadow_filter", "parts", "samples",
-        "reference_samples", "msaa", "shadow_lod", "shadow_cache", "coarse_receiver",
+        "reference_samples", "msaa", "shadow_lod", "shadow_cache", "coarse_receiver", "coarse_objects",
         "cluster_culling", "deferred_objects"};
     RenderOptions o;
     o.technique_options = Parameters("render", base_dir_);
@@ -442,6 +442,7 @@ class SceneReader {
     r.number("shadow_lod", o.shadow_lod, kLodTexels);
     r.boolean("shadow_cache", o.shadow_cache);
     r.boolean("coarse_receiver", o.coarse_receiver);
+    r.boolean("coarse_objects", o.coarse_objects);
     r.boolean("cluster_culling", o.cluster_culling);
     r.boolean("deferred_objects", o.deferred_objects);
     r.string("shadow_filter", o.shadow_filter);

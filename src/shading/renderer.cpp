@@ -347,6 +347,16 @@ struct Renderer::Impl {
   gl::Framebuffer coarse_fbo;
   int coarse_w = 0, coarse_h = 0;
   gl::Program gbuffer_coarse_depth_program;
+  // The objects' technique at half resolution from their G-buffer while they are shaded
+  // deferred (render.coarse_objects, object_coarse.frag): the same size as the receiver's
+  // samples, with their depth test (coarse_depth, the farthest G-buffer depth of a sample's
+  // four pixels). The deferred pass's first draw takes the pixels they answer
+  // (object.frag, FSS_OBJECT_SETTLE); all compiled and allocated on first use.
+  gl::Program object_coarse_program, object_settle_program;
+  gl::Texture object_coarse_tex, object_coarse_parts;
+  gl::Framebuffer object_coarse_fbo;
+  bool object_coarse_drawn = false;  // this frame's samples are there
+  glm::vec3 camera_eye{0.0f};        // this frame's camera position, the samples' surface key
   bool history_counted = false;
   gl::Texture photo;  // SRGB8_ALPHA8 at the output size, GL row order
   int photo_w = 0, photo_h = 0;
@@ -490,6 +500,8 @@ struct Renderer::Impl {
     surface_cache_program = gl::Program();
     coarse_program = gl::Program();
     gbuffer_coarse_depth_program = gl::Program();
+    object_coarse_program = gl::Program();
+    object_settle_program = gl::Program();
   }
 
   // A variant of the `pass` ("object" or "receiver") shader, compiled on first use into
@@ -825,7 +837,9 @@ struct Renderer::Impl {
     gbuffer_world = gl::make_texture(GL_RGBA32F, w, h);
     gbuffer_normal = gl::make_texture(GL_RGBA32F, w, h);
     gbuffer_albedo = gl::make_texture(GL_RGBA32F, w, h);
-    gbuffer_depth = gl::make_texture(GL_DEPTH_COMPONENT32F, w, h);
+    // With a stencil: the deferred pass's two draws with the objects' coarse samples
+    // (shade_gbuffer) mark there the pixels the first one answered.
+    gbuffer_depth = gl::make_texture(GL_DEPTH32F_STENCIL8, w, h);
     gbuffer_fbo = gl::make_framebuffer({gbuffer_world.get(), gbuffer_normal.get(), gbuffer_albedo.get()},
                                        gbuffer_depth.get(), "deferred object pass", w, h);
     shaded_color = gl::make_texture(GL_RGBA32F, w, h);
@@ -917,8 +931,7 @@ struct Renderer::Impl {
     // early GL_GREATER test, gbuffer_copy.frag's depth == 1 discard) reads them only where a
     // surface was drawn this frame. Clearing the three RGBA32F textures cost llvmpipe 5-7 ms a
     // frame at 1280x720 (Elephant, median of 5 frames, glFinish around it).
-    const float one = 1.0f;
-    glClearNamedFramebufferfv(gbuffer_fbo.get(), GL_DEPTH, 0, &one);
+    glClearNamedFramebufferfi(gbuffer_fbo.get(), GL_DEPTH_STENCIL, 0, 1.0f, 0);
     glDisable(GL_BLEND);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -949,26 +962,62 @@ struct Renderer::Impl {
     // (FSS_FULLSCREEN_FAR) passes the early depth test (GL_GREATER) only where the G-buffer's depth holds a surface, so the rest of
     // the picture runs no shader at all (llvmpipe runs a shader's every line over a block
     // whose pixels all discard).
+    // With the objects' coarse samples (object_coarse_pass), two draws, as the receiver's:
+    // first every pixel the samples answer, with a shader that holds no technique, marked 1 in
+    // the stencil (it discards the rest, so that its tests come after it); then the
+    // technique's shader, whose early stencil test passes only where the first discarded.
+    // llvmpipe runs every line of a shader over a block of pixels whatever its lanes' mask
+    // unless all fail the early tests (docs/rendering.md, "The objects at half resolution").
+    const bool coarse = object_coarse_drawn;
+    const char* deferred_defines = "#define FSS_OBJECT_DEFERRED 1\n#define FSS_FULLSCREEN_FAR 1\n";
+    const std::string coarse_defines = coarse_objects() ? "#define FSS_OBJECT_COARSE 1\n" : "";
     if (!object_deferred_program)
       object_deferred_program = gl::make_program(
           {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
            {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}},
-          "#define FSS_OBJECT_DEFERRED 1\n#define FSS_FULLSCREEN_FAR 1\n" + object_defines());
-    const GLuint sp = object_deferred_program.get();
+          deferred_defines + coarse_defines + (coarse_objects() ? "#define FSS_PART_SKIP 1\n" : "") +
+              object_defines());
+    if (coarse && !object_settle_program)
+      object_settle_program = gl::make_program(
+          {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+           {GL_FRAGMENT_SHADER, with_technique("src/shading/object.frag")}},
+          deferred_defines + coarse_defines + "#define FSS_OBJECT_SETTLE 1\n" + object_defines());
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, shaded_fbo.get());
     deferred_rect = objects_rect(vp, w, h);
     scissor_box(deferred_rect, false);
-    bind_shadowing(sp, vp);
-    bind_gbuffer_textures(sp, 3);
-    glProgramUniform1i(sp, glGetUniformLocation(sp, "u_vertex_cached"), 0);
-    glProgramUniform1i(sp, glGetUniformLocation(sp, "u_composite_only"), !offscreen);
     glDepthFunc(GL_GREATER);
     glDepthMask(GL_FALSE);
     GLfloat range[2] = {0.0f, 1.0f};
     glGetFloatv(GL_DEPTH_RANGE, range);  // a caller's (draw()), put back after
     glDepthRangef(0.0f, 1.0f);  // FSS_FULLSCREEN_FAR's depth 1 is the far plane
     glBindVertexArray(empty_vao.get());
-    glDrawArrays(GL_TRIANGLES, 0, 3);
+    for (const GLuint sp : {coarse ? object_settle_program.get() : 0u, object_deferred_program.get()}) {
+      if (sp == 0) continue;
+      bind_shadowing(sp, vp);
+      bind_gbuffer_textures(sp, 3);
+      glProgramUniform1i(sp, glGetUniformLocation(sp, "u_vertex_cached"), 0);
+      glProgramUniform1i(sp, glGetUniformLocation(sp, "u_composite_only"), !offscreen);
+      if (coarse) {
+        glProgramUniform1i(sp, glGetUniformLocation(sp, "u_coarse_tex"), kReceiverCacheUnit);
+        glBindTextureUnit(kReceiverCacheUnit, object_coarse_tex.get());
+        glProgramUniform1i(sp, glGetUniformLocation(sp, "u_coarse_parts"), kCoarsePartsUnit);
+        glBindTextureUnit(kCoarsePartsUnit, object_coarse_parts.get());
+        glProgramUniform1f(sp, glGetUniformLocation(sp, "u_coarse_tolerance"), kObjectCoarseTolerance);
+        glProgramUniform3fv(sp, glGetUniformLocation(sp, "u_eye"), 1, glm::value_ptr(camera_eye));
+        glEnable(GL_STENCIL_TEST);
+        const bool settle = sp == object_settle_program.get();
+        glStencilFunc(settle ? GL_ALWAYS : GL_EQUAL, settle ? 1 : 0, 0xFF);
+        glStencilOp(GL_KEEP, GL_KEEP, settle ? GL_REPLACE : GL_KEEP);
+        glStencilMask(settle ? 0xFF : 0x00);
+      }
+      glDrawArrays(GL_TRIANGLES, 0, 3);
+    }
+    if (coarse) {
+      glDisable(GL_STENCIL_TEST);
+      glStencilMask(0xFF);
+      glStencilFunc(GL_ALWAYS, 0, 0xFF);
+      glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+    }
     glDepthRangef(range[0], range[1]);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
@@ -1078,6 +1127,114 @@ struct Renderer::Impl {
            dear_technique();
   }
 
+  // The half-resolution targets of the receiver's samples and of the objects', cw x ch.
+  void ensure_coarse_targets(int cw, int ch) {
+    if (coarse_tex && cw == coarse_w && ch == coarse_h) return;
+    // Half floats, as the receiver's cache: 0 and 1 exactly.
+    coarse_tex = gl::make_linear_texture(GL_RGBA16F, cw, ch);
+    // The parts each sample settled (receiver_coarse.frag, o_parts): integers, so nearest.
+    coarse_parts = gl::make_texture(GL_RG32UI, cw, ch);
+    gl::set_filter_clamped(coarse_parts.get(), GL_NEAREST, GL_NEAREST);
+    coarse_depth = gl::make_texture(GL_DEPTH_COMPONENT32F, cw, ch);
+    coarse_fbo = gl::make_framebuffer({coarse_tex.get(), coarse_parts.get()}, coarse_depth.get(),
+                                      "coarse receiver", cw, ch);
+    object_coarse_tex = gl::make_linear_texture(GL_RGBA16F, cw, ch);
+    object_coarse_parts = gl::make_texture(GL_RG32UI, cw, ch);
+    gl::set_filter_clamped(object_coarse_parts.get(), GL_NEAREST, GL_NEAREST);
+    object_coarse_fbo = gl::make_framebuffer({object_coarse_tex.get(), object_coarse_parts.get()},
+                                             coarse_depth.get(), "coarse objects", cw, ch);
+    coarse_w = cw;
+    coarse_h = ch;
+  }
+
+  // `fbo` (a half-resolution target of samples and their parts) bound and cleared to "no
+  // sample": a shadow of -2, `alpha` in the fourth channel, no parts settled. The clear and
+  // the draws after it write every channel whatever mask a caller left (the guard puts it
+  // back).
+  static void begin_coarse(GLuint fbo, int cw, int ch, float alpha) {
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+    glViewport(0, 0, cw, ch);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    const float none[4] = {-2.0f, 1.0f, 1.0f, alpha};
+    glClearNamedFramebufferfv(fbo, GL_COLOR, 0, none);
+    const GLuint no_parts[4] = {0u, 0u, 0u, 0u};
+    glClearNamedFramebufferuiv(fbo, GL_COLOR, 1, no_parts);
+  }
+
+  // The objects' samples may differ by this much and the pixels between them still
+  // interpolate: four times the receiver's. On an object the technique's own per-pixel noise
+  // near a terminator often exceeds 1/16 between samples two pixels apart, and there 1/16 sent
+  // most of the dear pixels back to the technique (Bunny, 16 parts: its draw 45 ms, against 29
+  // with 1/4), while averaging that noise moved the objects' penumbra RMSE by -0.003 to
+  // +0.0003 on the analytic and mesh scenes (docs/rendering.md, "The objects at half
+  // resolution").
+  static constexpr float kObjectCoarseTolerance = 1.0f / 4.0f;
+  // The objects run their technique at half resolution first only for a technique dearer than
+  // 1024 lookups a point (the default fuzzy with 16 parts: 128 a part), while they are shaded
+  // deferred (maps fresh). The samples and the first draw cost 20-25 ms on the mesh bench's
+  // views (1280x720, llvmpipe): the default with 16 parts gained 25-39 ms of main pass on the
+  // Bunny and the Dog and lost 5-7 on the Elephant (summed over the five models 759 -> 693-721
+  // ms), while with 4 parts (512 lookups) it came out even (478 -> 481-486), sampled:64 even
+  // (Elephant 9-17 ms dearer, Bunny 9-27 cheaper) and sampled:16 lost 2-18 ms
+  // (docs/rendering.md, "The objects at half resolution").
+  static constexpr int kCoarseObjectsFromLookups = 1024;
+  bool coarse_objects() const {
+    return scene.render.coarse_objects &&
+           technique->lookups_per_point(maps->count()) > kCoarseObjectsFromLookups;
+  }
+
+  // The objects' half-resolution samples (object_coarse.frag) over the coarse texels of their
+  // window rectangle, from the G-buffer just drawn. Each texel's depth is the farthest of its
+  // four pixels' (gbuffer_coarse_depth.frag), and the samples are drawn at depth 1, GL_GREATER
+  // against it: a sample runs only where all four pixels show an object.
+  void object_coarse_pass(int w, int h, const glm::mat4& vp, bool offscreen) {
+    const int cw = (w + 1) / 2, ch = (h + 1) / 2;
+    ensure_coarse_targets(cw, ch);
+    if (!object_coarse_program)
+      object_coarse_program = gl::make_program(
+          {{GL_VERTEX_SHADER, {"src/shading/fullscreen.vert"}},
+           {GL_FRAGMENT_SHADER, with_technique("src/shading/object_coarse.frag")}},
+          "#define FSS_FULLSCREEN_FAR 1\n#define FSS_PART_MASKS 1\n" + object_defines());
+    // Alpha 0: no sample's distance from the eye matches a pixel's (object.frag).
+    begin_coarse(object_coarse_fbo.get(), cw, ch, 0.0f);
+    object_coarse_drawn = true;
+    // The objects' rectangle in coarse texels, a texel of margin for the bilinear footprint.
+    const glm::ivec4 r = objects_rect(vp, w, h);
+    const glm::ivec4 box(std::max(r.x / 2 - 1, 0), std::max(r.y / 2 - 1, 0),
+                         std::min((r.z + 1) / 2 + 1, cw), std::min((r.w + 1) / 2 + 1, ch));
+    if (box.z <= box.x || box.w <= box.y) return;
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(box.x, box.y, box.z - box.x, box.w - box.y);
+    glDisable(GL_BLEND);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_FRAMEBUFFER_SRGB);
+    glBindVertexArray(empty_vao.get());
+    // The depth test's texels (also the receiver's, which has read them by now).
+    use_gbuffer_program(gbuffer_coarse_depth_program, "src/shading/gbuffer_coarse_depth.frag", 4);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_ALWAYS);
+    glDepthMask(GL_TRUE);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    const GLuint p = object_coarse_program.get();
+    bind_shadowing(p, vp);
+    bind_gbuffer_textures(p, 2);
+    glProgramUniform3fv(p, glGetUniformLocation(p, "u_eye"), 1, glm::value_ptr(camera_eye));
+    glProgramUniform1i(p, glGetUniformLocation(p, "u_composite_only"), !offscreen);
+    glDepthFunc(GL_GREATER);
+    glDepthMask(GL_FALSE);
+    GLfloat range[2] = {0.0f, 1.0f};
+    glGetFloatv(GL_DEPTH_RANGE, range);  // a caller's (draw()), put back after
+    glDepthRangef(0.0f, 1.0f);           // FSS_FULLSCREEN_FAR's depth 1 is the far plane
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDepthRangef(range[0], range[1]);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_SCISSOR_TEST);
+  }
+
   void coarse_pass(int w, int h, const glm::mat4& vp, bool objects_drawn) {
     if (!coarse_program)
       coarse_program = gl::make_program(
@@ -1085,30 +1242,11 @@ struct Renderer::Impl {
            {GL_FRAGMENT_SHADER, with_technique("src/shading/receiver_coarse.frag", {.plane = true})}},
           std::string(kReceiverDefines) + "#define FSS_PART_MASKS 1\n");
     const int cw = (w + 1) / 2, ch = (h + 1) / 2;
-    if (!coarse_tex || cw != coarse_w || ch != coarse_h) {
-      // Half floats, as the receiver's cache: 0 and 1 exactly.
-      coarse_tex = gl::make_linear_texture(GL_RGBA16F, cw, ch);
-      // The parts each sample settled (receiver_coarse.frag, o_parts): integers, so nearest.
-      coarse_parts = gl::make_texture(GL_RG32UI, cw, ch);
-      gl::set_filter_clamped(coarse_parts.get(), GL_NEAREST, GL_NEAREST);
-      coarse_depth = gl::make_texture(GL_DEPTH_COMPONENT32F, cw, ch);
-      coarse_fbo = gl::make_framebuffer({coarse_tex.get(), coarse_parts.get()}, coarse_depth.get(),
-                                        "coarse receiver", cw, ch);
-      coarse_w = cw;
-      coarse_h = ch;
-    }
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, coarse_fbo.get());
-    glViewport(0, 0, cw, ch);
+    ensure_coarse_targets(cw, ch);
     // No sample (receiver_coarse.frag) wherever the pass does not run: it runs only over the
     // window rectangle that the receiver's part where shadows fall projects to.
     // The scissor is off here (passes()); draw_coarse sets its own box.
-    // The clear and the draw write every channel whatever mask a caller left (the guard puts
-    // it back).
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    const float none[4] = {-2.0f, 1.0f, 1.0f, 1.0f};
-    glClearNamedFramebufferfv(coarse_fbo.get(), GL_COLOR, 0, none);
-    const GLuint no_parts[4] = {0u, 0u, 0u, 0u};
-    glClearNamedFramebufferuiv(coarse_fbo.get(), GL_COLOR, 1, no_parts);
+    begin_coarse(coarse_fbo.get(), cw, ch, 1.0f);
     const glm::ivec4 box = coarse_box(cw, ch, vp);
     if (box.z <= box.x || box.w <= box.y) return;
     // Where the objects' G-buffer is drawn already (the deferred pass), no sample is taken
@@ -1280,6 +1418,7 @@ struct Renderer::Impl {
     const glm::mat4 eye_to_world = glm::inverse(view);
     const SurfaceCache::View eye{glm::vec3(eye_to_world[3]), 2.0f / (proj[1][1] * h),
                                  proj[3][3] == 1.0f, glm::normalize(glm::vec3(eye_to_world[2]))};
+    camera_eye = eye.eye;
     // The maps are reused for the first time: keep the technique's output from now on
     // (cache_fitted already says render.shadow_cache); again when the camera has come much
     // closer than the texture was sized for.
@@ -1331,6 +1470,9 @@ struct Renderer::Impl {
     stats.deferred_objects = deferred;
     if (deferred) draw_gbuffer(w, h, vp);
     if (coarse) coarse_pass(w, h, vp, deferred);
+    object_coarse_drawn = false;
+    if (deferred && coarse_objects()) object_coarse_pass(w, h, vp, offscreen);
+    stats.coarse_objects = object_coarse_drawn;
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, target);
     glViewport(0, 0, w, h);
     target_scissor.apply();  // from here on the passes draw into the target
