@@ -203,6 +203,50 @@ TEST(Embedding, CallersFramebufferWithoutDepthGetsTheSameComposite) {
   EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
 }
 
+// A caller's stencil test, on and closed (function GL_EQUAL 1, write mask 0), over a target
+// without a stencil buffer, where it passes everything: the objects' shading, whose G-buffer
+// has a stencil (the two draws with the objects' half-resolution samples), turns it off for
+// its own passes, so the composite is the offscreen frame's, and draw() leaves the caller's
+// stencil state as it found it.
+TEST(Embedding, CallersStencilStateNeitherBlocksNorIsLost) {
+  test::gl_context();
+  const int size = 96;
+  Scene s = test::sphere_over_plane(size, 0.45f, 0.25f, 0.8f, 16, "fuzzy");
+  test::view_sphere_from_the_side(s);
+  s.render.shadow_cache = false;
+  Renderer r(s);
+  const Frame offscreen = r.render();
+  ASSERT_TRUE(r.stats().deferred_objects && r.stats().coarse_objects);
+  CallerTarget t(size, size);
+  glBindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+  glEnable(GL_STENCIL_TEST);
+  glStencilFunc(GL_EQUAL, 1, 0x0F);
+  glStencilMask(0x00);
+  glStencilOp(GL_KEEP, GL_INCR, GL_DECR);
+  // As the GL reports them before draw() (a reference is read back clamped to the bound
+  // framebuffer's stencil bits, none here).
+  const GLenum names[7] = {GL_STENCIL_FUNC, GL_STENCIL_REF, GL_STENCIL_VALUE_MASK, GL_STENCIL_WRITEMASK,
+                           GL_STENCIL_FAIL, GL_STENCIL_PASS_DEPTH_FAIL, GL_STENCIL_PASS_DEPTH_PASS};
+  GLint before[7], after[7];
+  for (int k = 0; k < 7; ++k) glGetIntegerv(names[k], &before[k]);
+  EXPECT_EQ(before[0], GL_EQUAL);
+  EXPECT_EQ(before[3], 0);
+  Renderer d(s);
+  d.draw(t.fbo, size, size, true);
+  ASSERT_TRUE(d.stats().coarse_objects);
+  EXPECT_LE(worst_difference(t.color, size, offscreen), 1);
+  EXPECT_TRUE(glIsEnabled(GL_STENCIL_TEST));
+  for (int k = 0; k < 7; ++k) {
+    glGetIntegerv(names[k], &after[k]);
+    EXPECT_EQ(after[k], before[k]) << "stencil state " << k;
+  }
+  glDisable(GL_STENCIL_TEST);
+  glStencilFunc(GL_ALWAYS, 0, 0xFF);
+  glStencilMask(0xFF);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+  EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
+}
+
 // A caller's target of another size than the scene's: the photo (kept at the scene's size) is
 // stretched over it, each pixel sampling it at its own place. A photo of two flat halves, and a
 // target twice the scene's size: where the frame is flat 2 pixels all round, the target's 2x2

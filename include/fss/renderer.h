@@ -95,7 +95,8 @@ struct RenderStats {
   // (render.coarse_receiver): a technique dearer than a few lookups a point, maps just drawn.
   bool coarse_receiver = false;
   // The objects ran the technique at half resolution first (render.coarse_objects): a
-  // technique dearer than a few lookups a point, the objects shaded deferred (maps just drawn).
+  // technique dearer than 1024 lookups a point (the default fuzzy with 16 parts), the objects
+  // shaded deferred (maps just drawn).
   bool coarse_objects = false;
   int parts = 0;                      // number of shadow maps (n)
   int shadow_map_size = 0;            // side of each map, texels (after the memory cap)

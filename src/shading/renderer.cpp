@@ -129,6 +129,38 @@ struct ScissorState {
   }
 };
 
+// The stencil test, front and back: whether it is on, then per face the function, reference,
+// value mask, write mask and the three operations. fss's G-buffer has a stencil (the deferred
+// object pass's two draws), so its passes into it turn a caller's test off and put it back.
+struct StencilState {
+  static constexpr GLenum kFront[7] = {GL_STENCIL_FUNC, GL_STENCIL_REF, GL_STENCIL_VALUE_MASK,
+                                       GL_STENCIL_WRITEMASK, GL_STENCIL_FAIL,
+                                       GL_STENCIL_PASS_DEPTH_FAIL, GL_STENCIL_PASS_DEPTH_PASS};
+  static constexpr GLenum kBack[7] = {GL_STENCIL_BACK_FUNC, GL_STENCIL_BACK_REF,
+                                      GL_STENCIL_BACK_VALUE_MASK, GL_STENCIL_BACK_WRITEMASK,
+                                      GL_STENCIL_BACK_FAIL, GL_STENCIL_BACK_PASS_DEPTH_FAIL,
+                                      GL_STENCIL_BACK_PASS_DEPTH_PASS};
+  GLboolean enabled = 0;
+  GLint front[7] = {}, back[7] = {};
+  static StencilState current() {
+    StencilState s;
+    s.enabled = glIsEnabled(GL_STENCIL_TEST);
+    for (int k = 0; k < 7; ++k) {
+      glGetIntegerv(kFront[k], &s.front[k]);
+      glGetIntegerv(kBack[k], &s.back[k]);
+    }
+    return s;
+  }
+  void apply() const {
+    enabled ? glEnable(GL_STENCIL_TEST) : glDisable(GL_STENCIL_TEST);
+    for (const auto& [face, v] : {std::pair{GL_FRONT, front}, std::pair{GL_BACK, back}}) {
+      glStencilFuncSeparate(face, v[0], v[1], static_cast<GLuint>(v[2]));
+      glStencilMaskSeparate(face, static_cast<GLuint>(v[3]));
+      glStencilOpSeparate(face, v[4], v[5], v[6]);
+    }
+  }
+};
+
 // Saves and restores the GL state that draw() changes, so that the library behaves inside a
 // caller's context.
 struct StateGuard {
@@ -154,6 +186,7 @@ struct StateGuard {
   GLfloat offset_factor = 0.0f, offset_units = 0.0f;
   GLboolean depth = 0, blend = 0, cull = 0, srgb = 0, depth_mask = 1, offset_fill = 0;
   GLboolean color_mask[4] = {1, 1, 1, 1};
+  StencilState stencil = StencilState::current();
   ScissorState scissor = ScissorState::current();
   StateGuard() {
     glGetBooleanv(GL_COLOR_WRITEMASK, color_mask);
@@ -232,6 +265,7 @@ struct StateGuard {
     cull ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
     srgb ? glEnable(GL_FRAMEBUFFER_SRGB) : glDisable(GL_FRAMEBUFFER_SRGB);
     offset_fill ? glEnable(GL_POLYGON_OFFSET_FILL) : glDisable(GL_POLYGON_OFFSET_FILL);
+    stencil.apply();
     scissor.apply();
   }
 };
@@ -922,6 +956,8 @@ struct Renderer::Impl {
   // the receiver's half-resolution samples, which skip what only objects show (coarse_pass).
   void draw_gbuffer(int w, int h, const glm::mat4& vp) {
     ensure_gbuffer(w, h);
+    const StencilState callers = StencilState::current();
+    glDisable(GL_STENCIL_TEST);
     glViewport(0, 0, w, h);
     glDisable(GL_SCISSOR_TEST);  // the G-buffer is fss's own: whole
     const GLuint gp = pass_variant(object_gbuffer_program, "object", "GBUFFER");
@@ -931,6 +967,11 @@ struct Renderer::Impl {
     // early GL_GREATER test, gbuffer_copy.frag's depth == 1 discard) reads them only where a
     // surface was drawn this frame. Clearing the three RGBA32F textures cost llvmpipe 5-7 ms a
     // frame at 1280x720 (Elephant, median of 5 frames, glFinish around it).
+    // A clear writes through the depth and stencil masks: both opened first (a caller's
+    // may be closed: callers.apply() puts its stencil state back, draw()'s StateGuard its
+    // depth mask).
+    glDepthMask(GL_TRUE);
+    glStencilMask(0xFF);
     glClearNamedFramebufferfi(gbuffer_fbo.get(), GL_DEPTH_STENCIL, 0, 1.0f, 0);
     glDisable(GL_BLEND);
     glEnable(GL_DEPTH_TEST);
@@ -949,6 +990,7 @@ struct Renderer::Impl {
       draw_ranges(cluster_draws[i]);
     }
     glDisable(GL_CULL_FACE);
+    callers.apply();
   }
 
   // The deferred pass's rest, after the receiver's half-resolution samples (which read the
@@ -991,6 +1033,9 @@ struct Renderer::Impl {
     glGetFloatv(GL_DEPTH_RANGE, range);  // a caller's (draw()), put back after
     glDepthRangef(0.0f, 1.0f);  // FSS_FULLSCREEN_FAR's depth 1 is the far plane
     glBindVertexArray(empty_vao.get());
+    // The stencil test only with the samples; a caller's may be on (draw()), and is put back.
+    const StencilState callers = StencilState::current();
+    coarse ? glEnable(GL_STENCIL_TEST) : glDisable(GL_STENCIL_TEST);
     for (const GLuint sp : {coarse ? object_settle_program.get() : 0u, object_deferred_program.get()}) {
       if (sp == 0) continue;
       bind_shadowing(sp, vp);
@@ -1004,7 +1049,6 @@ struct Renderer::Impl {
         glBindTextureUnit(kCoarsePartsUnit, object_coarse_parts.get());
         glProgramUniform1f(sp, glGetUniformLocation(sp, "u_coarse_tolerance"), kObjectCoarseTolerance);
         glProgramUniform3fv(sp, glGetUniformLocation(sp, "u_eye"), 1, glm::value_ptr(camera_eye));
-        glEnable(GL_STENCIL_TEST);
         const bool settle = sp == object_settle_program.get();
         glStencilFunc(settle ? GL_ALWAYS : GL_EQUAL, settle ? 1 : 0, 0xFF);
         glStencilOp(GL_KEEP, GL_KEEP, settle ? GL_REPLACE : GL_KEEP);
@@ -1012,12 +1056,7 @@ struct Renderer::Impl {
       }
       glDrawArrays(GL_TRIANGLES, 0, 3);
     }
-    if (coarse) {
-      glDisable(GL_STENCIL_TEST);
-      glStencilMask(0xFF);
-      glStencilFunc(GL_ALWAYS, 0, 0xFF);
-      glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
-    }
+    callers.apply();
     glDepthRangef(range[0], range[1]);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
