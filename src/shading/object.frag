@@ -21,59 +21,26 @@ const vec3 v_direct = vec3(0.0);
 // (renderer.cpp, shade_gbuffer): FSS_OBJECT_SETTLE, without the technique, writes every pixel
 // the samples answer and marks it in the stencil, discarding the rest; the technique's draw
 // then runs, its early stencil test passing only where the first discarded.
-uniform sampler2D u_coarse_tex;
-uniform usampler2D u_coarse_parts;
-uniform float u_coarse_tolerance;
 uniform vec3 u_eye;
-// A sample lies on this pixel's surface where its distance from the eye is within this
-// fraction of the pixel's (object_coarse.frag's test between the four pixels of a sample).
-const float kSurfaceDepth = 0.01;
-// Sample (i, j) is centred on the corner of pixels (2i + 1, 2j + 1), as the receiver's
-// (receiver.frag, fss_coarse_uv): pixel coordinate x is texel coordinate x / 2.
-vec2 fss_coarse_uv() {
-  return gl_FragCoord.xy / (2.0 * vec2(textureSize(u_coarse_tex, 0)));
-}
-// Which of the four samples around the pixel (textureGather's order) were taken and lie on
-// its surface.
+// The samples' lookups: coarse_samples.glsl. Which of the four around the pixel
+// (textureGather's order) were taken and lie on its surface.
 bvec4 fss_coarse_on_surface(vec3 P, vec2 uv) {
   float e = distance(P, u_eye);
   vec4 d = textureGather(u_coarse_tex, uv, 3);
-  return lessThanEqual(abs(d - vec4(e)), vec4(kSurfaceDepth * e));
+  return lessThanEqual(abs(d - vec4(e)), vec4(fss_surface_depth * e));
 }
-// The samples' answer here where all four lie on the pixel's surface and agree (as
-// receiver.frag's fss_from_coarse: within u_coarse_tolerance, and an exact end only where all
-// four give it with the same visibility), interpolated bilinearly. Beside a silhouette or a
-// crease the pixel runs the technique: taking the samples of its own side alone, their
-// weights renormalised (joint bilateral upsampling), raised the objects' penumbra RMSE on the
-// mesh scenes by up to 0.029 (elephant, 16 parts, 0.051 -> 0.080; docs/rendering.md).
-bool fss_from_coarse(vec3 P, out float shadow, out float visibility, out float distance) {
-  vec2 uv = fss_coarse_uv();
-  if (!all(fss_coarse_on_surface(P, uv))) return false;
-  vec4 s = textureGather(u_coarse_tex, uv, 0);
-  float lo = min(min(s.x, s.y), min(s.z, s.w)), hi = max(max(s.x, s.y), max(s.z, s.w));
-  if (lo < 0.0 || hi - lo > u_coarse_tolerance) return false;
-  vec3 c = texture(u_coarse_tex, uv).xyz;
-  if (lo == 0.0 || hi == 1.0) {
-    // Exactly lit or in umbra at a sample: only where all four say the same, visibility too,
-    // is that this pixel's answer; beside a penumbra the technique says where it ends.
-    vec4 v = textureGather(u_coarse_tex, uv, 1);
-    if (hi != lo || any(notEqual(v, v.xxxx))) return false;
-    c.xy = vec2(lo, v.x);
-  }
-  shadow = c.x;
-  visibility = c.y;
-  distance = c.z;
-  return true;
+// The samples' answer here where all four lie on the pixel's surface and agree
+// (fss_from_coarse). Beside a silhouette or a crease the pixel runs the technique: taking the
+// samples of its own side alone, their weights renormalised (joint bilateral upsampling),
+// raised the objects' penumbra RMSE on the mesh scenes by up to 0.029 (elephant, 16 parts,
+// 0.051 -> 0.080; docs/rendering.md).
+bool fss_from_object_samples(vec3 P, out float shadow, out float visibility, out float distance) {
+  return all(fss_coarse_on_surface(P, fss_coarse_uv())) && fss_from_coarse(shadow, visibility, distance);
 }
 // Where the technique runs after all: the parts the four samples on this surface agree on
-// are taken from them (visibility.glsl, fss_skip_lit).
-void fss_skip_settled_parts(vec3 P) {
-  vec2 uv = fss_coarse_uv();
-  if (!all(fss_coarse_on_surface(P, uv))) return;
-  uvec4 lit = textureGather(u_coarse_parts, uv, 0), blocked = textureGather(u_coarse_parts, uv, 1);
-  fss_skip_lit = lit.x & lit.y & lit.z & lit.w;
-  fss_skip_blocked = blocked.x & blocked.y & blocked.z & blocked.w;
-  fss_skip_distance = texture(u_coarse_tex, uv).z;
+// are taken from them (fss_skip_settled_parts).
+void fss_skip_object_parts(vec3 P) {
+  if (all(fss_coarse_on_surface(P, fss_coarse_uv()))) fss_skip_settled_parts();
 }
 #endif
 #else
@@ -241,13 +208,13 @@ void main() {
     distance = 0.0;
   }
 #ifdef FSS_OBJECT_SETTLE
-  else if (!fss_from_coarse(P, shadow, visibility, distance)) {
+  else if (!fss_from_object_samples(P, shadow, visibility, distance)) {
     discard;  // the technique's draw takes it
   }
 #else
   else {
 #ifdef FSS_OBJECT_COARSE
-    fss_skip_settled_parts(P);
+    fss_skip_object_parts(P);
 #endif
     fss_technique(P, N, shadow, visibility, distance);
   }

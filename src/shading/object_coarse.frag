@@ -15,9 +15,9 @@ uniform sampler2D u_gbuffer_normal;
 uniform vec3 u_eye;              // the camera's position: the samples' surface key
 uniform bool u_composite_only;   // draw(): a sample facing away from every part is not needed
 // The four pixels lie on one smooth surface where their distances from the eye differ from
-// their mean by at most this fraction of it and their normals by at most about 25 degrees
-// from their mean: a block across a silhouette or a crease takes no sample.
-const float kSurfaceDepth = 0.01;
+// their mean by at most fss_surface_depth of it (coarse_samples.glsl) and their normals by at
+// most about 25 degrees from their mean: a block across a silhouette or a crease takes no
+// sample.
 const float kSurfaceCos = 0.9;
 // Shadow, visibility, distance, and the sample's distance from the eye (object.frag keeps
 // the samples off pixels of another surface); a shadow of -2 where there is no sample.
@@ -44,7 +44,7 @@ void main() {
   }
   normal = normalize(normal);
   for (int k = 0; k < 4; ++k)
-    if (abs(distance(P[k], u_eye) - dist) > kSurfaceDepth * dist || dot(N[k], normal) < kSurfaceCos)
+    if (abs(distance(P[k], u_eye) - dist) > fss_surface_depth * dist || dot(N[k], normal) < kSurfaceCos)
       return;
   if (u_composite_only && fss_lambert(mean, normal) == vec3(0.0)) return;
   float shadow, visibility, dist_out;

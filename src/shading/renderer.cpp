@@ -498,6 +498,8 @@ struct Renderer::Impl {
     if (stage.history) files.push_back("src/shading/shadow_history.glsl");
     // The plane receiver's passes share its rectangle and region (set_plane_uniforms).
     if (stage.plane) files.push_back("src/shading/receiver_plane.glsl");
+    // The half-resolution samples' lookups (receiver.frag, object.frag, object_coarse.frag).
+    files.push_back("src/shading/coarse_samples.glsl");
     files.push_back(main);
     return files;
   }
@@ -1043,11 +1045,7 @@ struct Renderer::Impl {
       glProgramUniform1i(sp, glGetUniformLocation(sp, "u_vertex_cached"), 0);
       glProgramUniform1i(sp, glGetUniformLocation(sp, "u_composite_only"), !offscreen);
       if (coarse) {
-        glProgramUniform1i(sp, glGetUniformLocation(sp, "u_coarse_tex"), kReceiverCacheUnit);
-        glBindTextureUnit(kReceiverCacheUnit, object_coarse_tex.get());
-        glProgramUniform1i(sp, glGetUniformLocation(sp, "u_coarse_parts"), kCoarsePartsUnit);
-        glBindTextureUnit(kCoarsePartsUnit, object_coarse_parts.get());
-        glProgramUniform1f(sp, glGetUniformLocation(sp, "u_coarse_tolerance"), kObjectCoarseTolerance);
+        bind_coarse_samples(sp, object_coarse_tex.get(), object_coarse_parts.get(), kObjectCoarseTolerance);
         glProgramUniform3fv(sp, glGetUniformLocation(sp, "u_eye"), 1, glm::value_ptr(camera_eye));
         const bool settle = sp == object_settle_program.get();
         glStencilFunc(settle ? GL_ALWAYS : GL_EQUAL, settle ? 1 : 0, 0xFF);
@@ -1184,6 +1182,17 @@ struct Renderer::Impl {
                                              coarse_depth.get(), "coarse objects", cw, ch);
     coarse_w = cw;
     coarse_h = ch;
+  }
+
+  // Half-resolution samples `tex` and their parts `parts` for `program`'s lookups
+  // (coarse_samples.glsl), agreeing within `tolerance`. The samples share the receiver
+  // cache's unit: a frame reads one or the other.
+  static void bind_coarse_samples(GLuint program, GLuint tex, GLuint parts, float tolerance) {
+    glProgramUniform1i(program, glGetUniformLocation(program, "u_coarse_tex"), kReceiverCacheUnit);
+    glBindTextureUnit(kReceiverCacheUnit, tex);
+    glProgramUniform1i(program, glGetUniformLocation(program, "u_coarse_parts"), kCoarsePartsUnit);
+    glBindTextureUnit(kCoarsePartsUnit, parts);
+    glProgramUniform1f(program, glGetUniformLocation(program, "u_coarse_tolerance"), tolerance);
   }
 
   // `fbo` (a half-resolution target of samples and their parts) bound and cleared to "no
@@ -1632,11 +1641,7 @@ struct Renderer::Impl {
         glProgramUniform1i(rp, glGetUniformLocation(rp, "u_cached"), cached);
         // The coarse samples share the cache's unit: a frame reads one or the other.
         if (coarse) {
-          glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_tex"), kReceiverCacheUnit);
-          glBindTextureUnit(kReceiverCacheUnit, coarse_tex.get());
-          glProgramUniform1i(rp, glGetUniformLocation(rp, "u_coarse_parts"), kCoarsePartsUnit);
-          glBindTextureUnit(kCoarsePartsUnit, coarse_parts.get());
-          glProgramUniform1f(rp, glGetUniformLocation(rp, "u_coarse_tolerance"), kCoarseTolerance);
+          bind_coarse_samples(rp, coarse_tex.get(), coarse_parts.get(), kCoarseTolerance);
         }
         if (receiver_history) history.set_uniforms(rp, vp, proj);
         // Its own unit even when unused: a sampler left on unit 0 (the shadow maps' array, another
